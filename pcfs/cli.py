@@ -1,0 +1,309 @@
+"""The ``pcfs`` command line: ``analyze``, ``land``, ``paper``.
+
+Every command prints a human summary, or with ``--json`` one JSON object on stdout.
+A user mistake (bad value, unknown controller) prints one line on stderr and exits 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import NoReturn
+
+from pcfs.errors import PcfsError
+from pcfs.landing import (
+    CONTROLLERS,
+    DEFAULT_GAINS,
+    DEFAULT_GROUND,
+    DEFAULT_PERIOD,
+    FootParams,
+    GroundParams,
+    LandingGains,
+    LandingScenario,
+    make_controller,
+    simulate_landings,
+)
+
+__all__ = ["main"]
+
+EXIT_USAGE = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line and exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+def _json_ready(value: object) -> object:
+    """Replace non-finite floats by ``None`` so the output is strict JSON."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _json_ready(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_json_ready(v) for v in value]
+    return value
+
+
+def _emit(result: dict[str, object], as_json: bool, lines: Sequence[str]) -> None:
+    if as_json:
+        print(json.dumps(_json_ready(result)))
+    else:
+        print("\n".join(lines))
+
+
+def _gain_arguments(parser: argparse.ArgumentParser) -> None:
+    g = parser.add_argument_group("controller gains")
+    g.add_argument("--kp", type=float, default=DEFAULT_GAINS.kp, help="K_P [m/N]")
+    g.add_argument("--ki", type=float, default=DEFAULT_GAINS.ki, help="K_I [m/(N s)]")
+    g.add_argument("--kd", type=float, default=DEFAULT_GAINS.kd, help="K_D, PID only [m s/N]")
+    g.add_argument(
+        "--kc",
+        type=float,
+        default=DEFAULT_GAINS.kc,
+        help="compliance stiffness K_c, compliance only [N/m]",
+    )
+
+
+def _foot_arguments(parser: argparse.ArgumentParser) -> None:
+    f = parser.add_argument_group("foot")
+    f.add_argument("--mass", type=float, default=FootParams.mass, help="sole mass m [kg]")
+    f.add_argument(
+        "--foot-stiffness",
+        type=float,
+        default=FootParams.spring_stiffness,
+        help="foot spring stiffness K_f [N/m]",
+    )
+
+
+def _gains(args: argparse.Namespace) -> LandingGains:
+    return LandingGains(kp=args.kp, ki=args.ki, kd=args.kd, kc=args.kc)
+
+
+def _foot(args: argparse.Namespace) -> FootParams:
+    return FootParams(mass=args.mass, spring_stiffness=args.foot_stiffness)
+
+
+def _cmd_analyze(args: argparse.Namespace) -> int:
+    from pcfs.stability import GroundGrid, analyze
+
+    report = analyze(
+        _foot(args),
+        _gains(args),
+        period=args.period,
+        cutoff=args.cutoff,
+        delay=args.delay,
+        grid=GroundGrid.log(args.grid, args.grid),
+    )
+    result = report.as_dict()
+    ce = result["pid_counterexample"]
+    lines = [
+        f"PI  (K_P={args.kp:g} m/N, K_I={args.ki:g} m/(N s)), continuous, "
+        f"{args.grid}x{args.grid} grounds:",
+        f"  robust: {result['pi_robust']}   "
+        f"worst real pole: {result['pi_worst_real_pole']:.3g} 1/s",
+        f"PID (K_D={args.kd:g} m s/N), continuous: unstable on "
+        f"{100 * result['pid_unstable_fraction']:.1f} % of the grid",
+        "  destabilising ground: "
+        + (
+            "none found"
+            if ce is None
+            else f"K_g={ce['K_g']:.4g} N/m, C_g={ce['C_g']:.4g} N s/m, "
+            f"Re(pole)={ce['max_real_pole']:.3g} 1/s"
+        ),
+        f"Sampled PI (T={args.period * 1e3:g} ms, filter {args.cutoff:g} rad/s, "
+        f"delay {args.delay}):",
+        f"  max spectral radius {result['sampled_max_spectral_radius']:.6f}, "
+        f"stable on {100 * result['sampled_stable_fraction']:.1f} % of the grid",
+        f"Sampled PID: max spectral radius {result['sampled_pid_max_spectral_radius']:.6f}, "
+        f"stable on {100 * result['sampled_pid_stable_fraction']:.1f} %",
+    ]
+    if args.plot:
+        from pcfs import plots
+
+        plots.plot_map(
+            report.grid.stiffness,
+            report.grid.damping,
+            report.sampled_pi_radius,
+            Path(args.plot),
+            f"Sampled PI, T = {1e3 * args.period:g} ms: spectral radius",
+            "spectral radius [-]",
+            level=1.0,
+        )
+        result["plot"] = str(args.plot)
+        lines.append(f"plot: {args.plot}")
+    _emit(result, args.json, lines)
+    return 0
+
+
+def _cmd_land(args: argparse.Namespace) -> int:
+    foot = _foot(args)
+    ground = GroundParams(args.ground_stiffness, args.ground_damping)
+    scenario = LandingScenario(
+        h=args.h,
+        period=args.period,
+        filter_cutoff=args.cutoff,
+        delay_periods=args.delay,
+        noise_std=args.noise,
+        seed=args.seed,
+        duration=args.duration,
+    )
+    controller = make_controller(args.controller, _gains(args), args.period)
+    batch = simulate_landings(
+        controller, scenario, foot, ground.stiffness, ground.damping, record=bool(args.plot)
+    )
+    result: dict[str, object] = {
+        "controller": args.controller,
+        "h_m": args.h,
+        "ground": {"K_g_N_m": ground.stiffness, "C_g_N_s_m": ground.damping},
+        **batch.metrics(),
+    }
+
+    def fmt(key: str, unit: str, scale: float = 1.0) -> str:
+        value = result[key]
+        return f"{key:32s} " + ("-" if value is None else f"{scale * value:.4g} {unit}")
+
+    lines = [
+        f"{args.controller} landing, h = {100 * args.h:+g} cm, "
+        f"ground K_g = {ground.stiffness:g} N/m,"
+        f" C_g = {ground.damping:g} N s/m",
+        fmt("touchdown_time_s", "s"),
+        fmt("peak_force_N", "N"),
+        fmt("force_10ms_after_touchdown_N", "N"),
+        fmt("final_position_error_m", "mm", 1e3),
+        fmt("final_force_error_N", "N"),
+        fmt("settling_time_s", "s"),
+        f"{'stable':32s} {result['stable']}",
+    ]
+    if args.plot:
+        from pcfs import plots
+
+        plots.plot_landing(
+            batch,
+            Path(args.plot),
+            f"{args.controller} landing, h = {100 * args.h:+g} cm",
+            x1_static=float(scenario.static_contact_height(foot, ground.stiffness)),
+        )
+        result["plot"] = str(args.plot)
+        lines.append(f"plot: {args.plot}")
+    _emit(result, args.json, lines)
+    return 0
+
+
+def _cmd_paper(args: argparse.Namespace) -> int:
+    from pcfs.paper import run_paper
+
+    def progress(message: str) -> None:
+        if not args.json:
+            print(message, file=sys.stderr, flush=True)
+
+    summary = run_paper(
+        Path(args.out),
+        _foot(args),
+        _gains(args),
+        GroundParams(args.ground_stiffness, args.ground_damping),
+        sweep_size=args.sweep,
+        progress=progress,
+    )
+    summary["out"] = str(Path(args.out).resolve())
+    f10 = summary["force_10ms_after_touchdown_h2cm"]
+    lines = [f"wrote {len(summary['figures'])} figures and summary.json to {summary['out']}"]
+    for key, metrics in summary["pi_landings"].items():
+        lines.append(
+            f"  PI h={key:>5s}: peak {metrics['peak_force_N']:.1f} N, final position error "
+            f"{1e3 * metrics['final_position_error_m']:.3f} mm, force error "
+            f"{metrics['final_force_error_N']:.3f} N, settled "
+            + (
+                "never"
+                if metrics["settling_time_s"] is None
+                else f"{metrics['settling_time_s']:.2f} s after touchdown"
+            )
+        )
+    lines.append(
+        f"  force 10 ms after touchdown at h=+2 cm: ours {f10['ours_N']:.2f} N, "
+        f"paper {f10['paper_N']} N"
+    )
+    _emit(summary, args.json, lines)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``pcfs`` argument parser."""
+    parser = _Parser(prog="pcfs", description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("analyze", help="stability of the PI/PID landing loops over grounds")
+    _gain_arguments(p)
+    _foot_arguments(p)
+    p.add_argument("--period", type=float, default=DEFAULT_PERIOD, help="control period T [s]")
+    p.add_argument("--cutoff", type=float, default=100.0, help="force filter cut-off [rad/s]")
+    p.add_argument("--delay", type=int, default=0, help="command delay [control periods]")
+    p.add_argument("--grid", type=int, default=50, help="grid points per axis (>= 50 advised)")
+    p.add_argument("--plot", metavar="PNG", help="write the sampled spectral-radius map")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_cmd_analyze)
+
+    p = sub.add_parser("land", help="simulate one landing of the 1-DOF model")
+    p.add_argument(
+        "--h",
+        type=float,
+        default=0.02,
+        help="actual minus predicted ground level [m] (> 0: early touchdown)",
+    )
+    p.add_argument("--controller", choices=sorted(CONTROLLERS), default="pi")
+    _gain_arguments(p)
+    _foot_arguments(p)
+    p.add_argument(
+        "--ground-stiffness", type=float, default=DEFAULT_GROUND.stiffness, help="K_g [N/m]"
+    )
+    p.add_argument(
+        "--ground-damping", type=float, default=DEFAULT_GROUND.damping, help="C_g [N s/m]"
+    )
+    p.add_argument("--period", type=float, default=DEFAULT_PERIOD, help="control period T [s]")
+    p.add_argument("--cutoff", type=float, default=100.0, help="force filter cut-off [rad/s]")
+    p.add_argument("--delay", type=int, default=0, help="command delay [control periods]")
+    p.add_argument("--noise", type=float, default=0.0, help="force-sensor noise std [N]")
+    p.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
+    p.add_argument("--duration", type=float, default=3.0, help="simulated time [s]")
+    p.add_argument("--plot", metavar="PNG", help="write the (a)(b)(c) figure")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_cmd_land)
+
+    p = sub.add_parser("paper", help="reproduce the paper's figures into a folder")
+    p.add_argument("--out", required=True, help="output folder")
+    _gain_arguments(p)
+    _foot_arguments(p)
+    p.add_argument(
+        "--ground-stiffness", type=float, default=DEFAULT_GROUND.stiffness, help="K_g [N/m]"
+    )
+    p.add_argument(
+        "--ground-damping", type=float, default=DEFAULT_GROUND.damping, help="C_g [N s/m]"
+    )
+    p.add_argument("--sweep", type=int, default=50, help="ground-sweep grid points per axis")
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.set_defaults(func=_cmd_paper)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``pcfs`` console script; returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except PcfsError as error:
+        print(f"pcfs {args.command}: error: {error}", file=sys.stderr)
+        return EXIT_USAGE
+    except OSError as error:
+        print(f"pcfs {args.command}: error: {error}", file=sys.stderr)
+        return EXIT_USAGE
+
+
+if __name__ == "__main__":
+    sys.exit(main())

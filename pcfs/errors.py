@@ -1,0 +1,79 @@
+"""The `pcfs` exception tree.
+
+Every error raised on purpose by this package derives from :class:`PcfsError`, so a caller
+(the command line, the walking stack) can catch the package's errors without catching
+programming mistakes.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+
+__all__ = [
+    "InvalidParameterError",
+    "PcfsError",
+    "UnknownControllerError",
+    "check_finite",
+    "check_non_negative",
+    "check_positive",
+]
+
+
+class PcfsError(Exception):
+    """Base class of the errors raised by :mod:`pcfs`."""
+
+
+class InvalidParameterError(PcfsError, ValueError):
+    """A parameter has a value outside its valid range.
+
+    Attributes:
+        name: Name of the parameter, with its unit (e.g. ``"stiffness [N/m]"``).
+        value: The offending value.
+        requirement: What the value should satisfy (e.g. ``"> 0"``).
+    """
+
+    def __init__(self, name: str, value: object, requirement: str) -> None:
+        self.name = name
+        self.value = value
+        self.requirement = requirement
+        super().__init__(f"invalid {name}: {value!r} (must be {requirement})")
+
+
+class UnknownControllerError(PcfsError, KeyError):
+    """A controller name that is not registered; the message lists the known names."""
+
+    def __init__(self, name: str, known: Iterable[str]) -> None:
+        self.name = name
+        self.known = tuple(sorted(known))
+        super().__init__(name)
+
+    def __str__(self) -> str:
+        return f"unknown controller {self.name!r} (known: {', '.join(self.known)})"
+
+
+def check_finite(name: str, value: float) -> float:
+    """Return ``value`` as a float, or raise :class:`InvalidParameterError` if not finite."""
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise InvalidParameterError(name, value, "a real number") from None
+    if not math.isfinite(value):
+        raise InvalidParameterError(name, value, "finite")
+    return value
+
+
+def check_positive(name: str, value: float) -> float:
+    """Return ``value`` as a float, or raise if it is not finite and > 0."""
+    value = check_finite(name, value)
+    if value <= 0.0:
+        raise InvalidParameterError(name, value, "> 0")
+    return value
+
+
+def check_non_negative(name: str, value: float) -> float:
+    """Return ``value`` as a float, or raise if it is not finite and >= 0."""
+    value = check_finite(name, value)
+    if value < 0.0:
+        raise InvalidParameterError(name, value, ">= 0")
+    return value

@@ -1,0 +1,122 @@
+"""Tests of the ``pcfs`` command line: JSON keys, values, and error exits."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from pcfs.cli import main
+from pcfs.landing import PIController, simulate_landings
+
+LAND_KEYS = {
+    "touchdown_time_s",
+    "peak_force_N",
+    "force_10ms_after_touchdown_N",
+    "final_position_error_m",
+    "final_force_error_N",
+    "settling_time_s",
+    "stable",
+}
+ANALYZE_KEYS = {
+    "pi_robust",
+    "pi_worst_real_pole",
+    "pid_counterexample",
+    "sampled_max_spectral_radius",
+    "sampled_stable_fraction",
+}
+
+
+def run_json(capsys, *argv):
+    assert main(list(argv)) == 0
+    out = capsys.readouterr().out
+    assert out.count("\n") == 1  # one JSON object, one line
+    return json.loads(out)
+
+
+def test_land_json_matches_the_library(capsys):
+    result = run_json(capsys, "land", "--h", "0.02", "--json")
+    assert LAND_KEYS <= result.keys()
+    direct = simulate_landings(PIController(), h=0.02).metrics()
+    for key in LAND_KEYS:
+        assert result[key] == pytest.approx(direct[key])
+
+
+def test_land_without_touchdown_gives_null(capsys):
+    result = run_json(capsys, "land", "--h", "-0.04", "--controller", "position", "--json")
+    assert result["touchdown_time_s"] is None
+    assert result["settling_time_s"] is None
+
+
+def test_land_plot(tmp_path, capsys):
+    png = tmp_path / "landing.png"
+    result = run_json(capsys, "land", "--h", "0.04", "--plot", str(png), "--json")
+    assert png.stat().st_size > 10_000
+    assert result["plot"] == str(png)
+
+
+def test_analyze_json(capsys):
+    result = run_json(capsys, "analyze", "--json")
+    assert ANALYZE_KEYS <= result.keys()
+    assert result["pi_robust"] is True
+    assert set(result["pid_counterexample"]) == {"K_g", "C_g", "max_real_pole"}
+
+
+def test_analyze_without_derivative_has_no_counterexample(capsys):
+    result = run_json(capsys, "analyze", "--kd", "0", "--grid", "20", "--json")
+    assert result["pid_counterexample"] is None
+
+
+def test_paper_writes_figures_and_summary(tmp_path, capsys):
+    summary = run_json(capsys, "paper", "--out", str(tmp_path), "--sweep", "8", "--json")
+    on_disk = json.loads((tmp_path / "summary.json").read_text())
+    assert on_disk["pi_landings"] == summary["pi_landings"]
+    for name in ("fig6", "fig7", "fig8", "fig9", "controllers"):
+        assert (tmp_path / summary["figures"][name]).stat().st_size > 10_000
+    assert summary["force_10ms_after_touchdown_h2cm"]["paper_N"] == 8.2
+    assert set(summary["controllers"]) == {"pi", "pid", "position", "compliance"}
+
+
+@pytest.mark.parametrize(
+    "argv, fragment",
+    [
+        (["land", "--mass", "-1"], "-1"),
+        (["land", "--foot-stiffness", "-5000"], "-5000"),
+        (["land", "--ground-stiffness", "nan"], "nan"),
+        (["land", "--ground-damping", "-3"], "-3"),
+        (["land", "--controller", "fuzzy"], "fuzzy"),
+        (["land", "--period", "0"], "0.0"),
+        (["land", "--period", "-0.01"], "-0.01"),
+        (["land", "--h", "abc"], "abc"),
+        (["analyze", "--period", "0"], "0.0"),
+        (["analyze", "--kp", "nan"], "nan"),
+        (["analyze", "--grid", "0"], "0"),
+        (["paper", "--out", "/tmp/unused", "--sweep", "0"], "0"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(capsys, argv, fragment):
+    assert exit_code(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and fragment in err
+    assert "Traceback" not in err
+
+
+def exit_code(argv):
+    """``main``'s return code, or the code argparse exits with."""
+    try:
+        return main(argv)
+    except SystemExit as exit_:
+        return exit_.code
+
+
+def test_console_script_exit_code():
+    proc = subprocess.run(
+        [sys.executable, "-m", "pcfs.cli", "land", "--mass", "-1"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert proc.returncode == 2
+    assert proc.stderr.strip().endswith("(must be > 0)")
