@@ -1,4 +1,4 @@
-"""The ``pcfs`` command line: ``analyze``, ``land``, ``paper``.
+"""The ``pcfs`` command line: ``analyze``, ``land``, ``drop``, ``paper``.
 
 Every command prints a human summary, or with ``--json`` one JSON object on stdout.
 A user mistake (bad value, unknown controller) prints one line on stderr and exits 2.
@@ -196,6 +196,76 @@ def _cmd_land(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_drop(args: argparse.Namespace) -> int:
+    from pcfs.drop import landing_foot, run_drop
+    from pcfs.mujoco_foot import FootModelParams, RigGround
+
+    params = FootModelParams()
+    rig = RigGround(
+        GroundParams(args.ground_stiffness, args.ground_damping),
+        tilt_deg=args.tilt_deg,
+        step_height=args.step_height,
+    )
+    scenario = LandingScenario(
+        h=args.h,
+        period=args.period,
+        delay_periods=args.delay,
+        noise_std=args.noise,
+        seed=args.seed,
+        duration=args.duration,
+    )
+    controller = make_controller(args.controller, _gains(args), args.period)
+    result = run_drop(controller, scenario, args.foot, params, rig, record=bool(args.plot))
+    out: dict[str, object] = {
+        "controller": args.controller,
+        "h_m": args.h,
+        "tilt_deg": args.tilt_deg,
+        "step_height_m": args.step_height,
+        "ground": {"K_g_N_m": rig.ground.stiffness, "C_g_N_s_m": rig.ground.damping},
+        **result.metrics(),
+    }
+
+    def fmt(key: str, unit: str, scale: float = 1.0) -> str:
+        value = out[key]
+        return f"{key:34s} " + ("-" if value is None else f"{scale * value:.4g} {unit}")
+
+    lines = [
+        f"{args.foot} foot, {args.controller} landing, h = {100 * args.h:+g} cm, "
+        f"tilt {args.tilt_deg:g} deg, step {1e3 * args.step_height:g} mm",
+        fmt("touchdown_time_s", "s"),
+        fmt("peak_force_N", "N"),
+        fmt("force_10ms_after_touchdown_N", "N"),
+        fmt("final_position_error_m", "mm", 1e3),
+        fmt("final_force_error_N", "N"),
+        fmt("settling_time_s", "s"),
+        fmt("zmp_error_rms_m", "mm", 1e3),
+        f"{'all_contacts_loaded':34s} {out['all_contacts_loaded']}",
+        f"{'bounced_off':34s} {out['bounced_off']}",
+        f"{'stable':34s} {out['stable']}",
+    ]
+    if args.plot:
+        from pcfs import plots
+
+        model = simulate_landings(
+            make_controller(args.controller, _gains(args), args.period),
+            scenario,
+            landing_foot(params),
+            args.ground_stiffness,
+            args.ground_damping,
+            record=True,
+        )
+        plots.plot_drop(
+            result,
+            Path(args.plot),
+            f"MuJoCo {args.foot} foot, {args.controller}, h = {100 * args.h:+g} cm",
+            model=model if args.tilt_deg == 0 and args.step_height == 0 else None,
+        )
+        out["plot"] = str(args.plot)
+        lines.append(f"plot: {args.plot}")
+    _emit(out, args.json, lines)
+    return 0
+
+
 def _cmd_paper(args: argparse.Namespace) -> int:
     from pcfs.paper import run_paper
 
@@ -274,6 +344,43 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="PNG", help="write the (a)(b)(c) figure")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_land)
+
+    p = sub.add_parser("drop", help="drop a MuJoCo PCFS foot under a landing controller")
+    p.add_argument("--foot", choices=("2d", "3d", "rigid"), default="3d")
+    p.add_argument(
+        "--h",
+        type=float,
+        default=0.01,
+        help="actual minus predicted ground level [m] (> 0: early touchdown)",
+    )
+    p.add_argument("--controller", choices=sorted(CONTROLLERS), default="pi")
+    _gain_arguments(p)
+    p.add_argument(
+        "--ground-stiffness", type=float, default=DEFAULT_GROUND.stiffness, help="K_g [N/m]"
+    )
+    p.add_argument(
+        "--ground-damping", type=float, default=DEFAULT_GROUND.damping, help="C_g [N s/m]"
+    )
+    p.add_argument("--tilt-deg", type=float, default=0.0, help="ground tilt about y [deg]")
+    p.add_argument(
+        "--step-height",
+        type=float,
+        default=0.0,
+        help="raise the ground's front half (x > 0) by this much [m]",
+    )
+    p.add_argument(
+        "--period",
+        type=float,
+        default=DEFAULT_PERIOD,
+        help="control period T [s], a multiple of the 0.25 ms physics step",
+    )
+    p.add_argument("--delay", type=int, default=0, help="command delay [control periods]")
+    p.add_argument("--noise", type=float, default=0.0, help="force-sensor noise std [N]")
+    p.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
+    p.add_argument("--duration", type=float, default=3.0, help="simulated time [s]")
+    p.add_argument("--plot", metavar="PNG", help="write the figure (with the 1-DOF model)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_cmd_drop)
 
     p = sub.add_parser("paper", help="reproduce the paper's figures into a folder")
     p.add_argument("--out", required=True, help="output folder")

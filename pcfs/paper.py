@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
+from dataclasses import asdict
+from dataclasses import fields as dataclass_fields
 from pathlib import Path
 
 import numpy as np
@@ -19,14 +21,19 @@ from pcfs.landing import (
     DEFAULT_GROUND,
     FootParams,
     GroundParams,
+    LandingBatch,
     LandingGains,
     LandingScenario,
+    LandingTrace,
     make_controller,
     simulate_landings,
 )
 from pcfs.stability import GroundGrid, analyze
 
 __all__ = ["PAPER_DEVIATIONS", "PAPER_FORCE_10MS_H2_N", "run_paper"]
+
+#: Ground deviation of the paper's Fig. 5 (spring foot against rigid link) [m].
+FIG5_H = 0.01
 
 #: The paper's deviations of the ground, Figs. 6–9 [m].
 PAPER_DEVIATIONS = (0.04, 0.02, -0.02, -0.04)
@@ -61,7 +68,7 @@ def run_paper(
     scenario = LandingScenario()
     h = np.array(PAPER_DEVIATIONS)
     x1_static = float(scenario.static_contact_height(foot, ground.stiffness))
-    stages = 4
+    stages = 5
     summary: dict[str, object] = {
         "foot": {"mass_kg": foot.mass, "spring_stiffness_N_m": foot.spring_stiffness},
         "ground": {"K_g_N_m": ground.stiffness, "C_g_N_s_m": ground.damping},
@@ -191,6 +198,109 @@ def run_paper(
         ),
     }
 
-    progress(f"[4/{stages}] writing summary.json")
+    progress(f"[4/{stages}] MuJoCo feet: Fig. 5 (spring vs rigid link), Figs. 6-9, tilts, step")
+    summary["mujoco"] = _mujoco_experiments(out, gains, ground, runs["pi"], figures)
+
+    progress(f"[{stages}/{stages}] writing summary.json")
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
+
+
+def _mujoco_experiments(
+    out: Path,
+    gains: LandingGains,
+    ground: GroundParams,
+    model_runs: LandingBatch,
+    figures: dict[str, str],
+) -> dict[str, object]:
+    """The MuJoCo part of the paper: Fig. 5, Figs. 6–9 next to the model, beyond the paper."""
+    from pcfs.drop import run_drop
+    from pcfs.mujoco_foot import FootModelParams, RigGround
+
+    params = FootModelParams()
+    rig = RigGround(ground)
+    result: dict[str, object] = {"timestep_s": 2.5e-4, "foot_params": asdict(params)}
+
+    # Fig. 5: impact of the spring foot against the rigid link, same position control.
+    fig5_scenario = LandingScenario(h=FIG5_H)
+    fig5 = {
+        kind: run_drop(make_controller("position", gains), fig5_scenario, kind, params, rig)
+        for kind in ("2d", "rigid")
+    }
+    window = {}
+    for kind, drop in fig5.items():
+        tr = drop.trace
+        td = drop.touchdown_time_s
+        keep = (tr.t >= td - 0.02) & (tr.t <= td + 0.15)
+        window[f"{'spring (2D PCFS)' if kind == '2d' else 'rigid link'}"] = (
+            tr.t[keep],
+            tr.ground_force[keep],
+        )
+    plots.plot_impact_comparison(
+        window,
+        out / "fig5_impact_spring_vs_rigid.png",
+        f"Fig. 5 analogue (MuJoCo): impact at h = {100 * FIG5_H:+.0f} cm, position control",
+    )
+    figures["fig5"] = "fig5_impact_spring_vs_rigid.png"
+    result["fig5"] = {
+        "h_m": FIG5_H,
+        "controller": "position",
+        "spring_peak_force_N": fig5["2d"].peak_force_N,
+        "rigid_peak_force_N": fig5["rigid"].peak_force_N,
+        "rigid_over_spring": fig5["rigid"].peak_force_N / fig5["2d"].peak_force_N,
+    }
+
+    # Figs. 6–9 from MuJoCo (2D PCFS, the paper's foot) next to the 1-DOF model; the 3D foot.
+    for kind in ("2d", "3d"):
+        landings = {}
+        for i, dev in enumerate(PAPER_DEVIATIONS):
+            drop = run_drop(make_controller("pi", gains), LandingScenario(h=dev), kind, params, rig)
+            key = f"{100 * dev:+.0f}cm"
+            landings[key] = drop.metrics()
+            if kind == "2d":
+                number = 6 + i
+                name = f"fig{number}_mujoco_2d_h{key}.png"
+                plots.plot_drop(
+                    drop,
+                    out / name,
+                    f"Fig. {number} analogue, MuJoCo 2D PCFS vs 1-DOF model, h = {key}",
+                    model=_member(model_runs, i),
+                )
+                figures[f"fig{number}_mujoco"] = name
+        result[f"landings_{kind}"] = landings
+
+    # Beyond the paper: the 3D foot on tilted ground and on a step edge.
+    beyond = {}
+    for name, beyond_rig in (
+        ("tilt_5deg", RigGround(ground, tilt_deg=5.0)),
+        ("tilt_10deg", RigGround(ground, tilt_deg=10.0)),
+        ("step_edge_1cm", RigGround(ground, step_height=0.01)),
+    ):
+        drop = run_drop(
+            make_controller("pi", gains), LandingScenario(h=0.01), "3d", params, beyond_rig
+        )
+        beyond[name] = drop.metrics()
+        plots.plot_drop(drop, out / f"beyond_3d_{name}.png", f"MuJoCo 3D PCFS, PI, {name}")
+        figures[f"beyond_{name}"] = f"beyond_3d_{name}.png"
+    result["beyond_3d"] = beyond
+    return result
+
+
+def _member(batch: LandingBatch, index: int) -> LandingBatch:
+    """One landing of a recorded batch, as a batch of one (for plotting)."""
+    tr = batch.trace
+    pick = slice(index, index + 1)
+    trace = LandingTrace(
+        t=tr.t,
+        sole=tr.sole[:, pick],
+        spring_top=tr.spring_top[:, pick],
+        spring_top_ref=tr.spring_top_ref[:, pick],
+        spring_force=tr.spring_force[:, pick],
+        measured_force=tr.measured_force[:, pick],
+        ground_force=tr.ground_force[:, pick],
+        force_ref=tr.force_ref,
+    )
+    fields = {
+        f.name: getattr(batch, f.name)[pick] for f in dataclass_fields(batch) if f.name != "trace"
+    }
+    return LandingBatch(**fields, trace=trace)

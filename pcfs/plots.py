@@ -14,7 +14,13 @@ from numpy.typing import NDArray  # noqa: E402
 
 from pcfs.landing.simulate import LandingBatch  # noqa: E402
 
-__all__ = ["plot_controller_comparison", "plot_landing", "plot_map", "plot_impact_comparison"]
+__all__ = [
+    "plot_controller_comparison",
+    "plot_drop",
+    "plot_impact_comparison",
+    "plot_landing",
+    "plot_map",
+]
 
 
 def _save(fig: plt.Figure, path: Path) -> Path:
@@ -128,5 +134,58 @@ def plot_impact_comparison(
     ax.set_ylabel("ground reaction [N]")
     ax.set_title(title)
     ax.legend()
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_drop(result, path: Path, title: str, model: LandingBatch | None = None) -> Path:
+    """A MuJoCo drop test in the (a)(b)(c) layout, with the 1-DOF model dashed if given.
+
+    When the contacts' CoP moves, a (d) panel compares the springs' CoP with MuJoCo's.
+    """
+    trace = result.trace
+    if trace is None:
+        raise ValueError("plot_drop needs a drop result recorded with record=True")
+    cop = trace.period_cop_true[np.isfinite(trace.period_cop_true[:, 0])]
+    has_cop = len(cop) > 0 and float(np.ptp(cop, axis=0).max()) > 1e-4
+    rows = 4 if has_cop else 3
+    fig, axes = plt.subplots(rows, 1, figsize=(6.4, 2.4 * rows + 0.4), sharex=True)
+    t = trace.t
+    axes[0].plot(t, 1e3 * trace.sole, label="MuJoCo sole $x_1$")
+    axes[1].plot(t, 1e3 * trace.spring_top, label="MuJoCo $x_2$")
+    axes[1].plot(t, 1e3 * trace.spring_top_ref, color="k", lw=0.8, ls=":", label="$x_{2r}$")
+    axes[2].plot(t, trace.spring_force, label="MuJoCo spring $F$")
+    axes[2].plot(t, trace.ground_force, lw=0.6, alpha=0.7, label="MuJoCo ground reaction")
+    axes[2].plot(t, trace.force_ref, "k--", lw=0.8, label="$F_r$")
+    if model is not None and model.trace is not None:
+        mt = model.trace
+        axes[0].plot(mt.t, 1e3 * mt.sole[:, 0], ls="--", label="1-DOF model")
+        axes[1].plot(mt.t, 1e3 * mt.spring_top[:, 0], ls="--", label="1-DOF model")
+        axes[2].plot(mt.t, mt.spring_force[:, 0], ls="--", label="1-DOF model $F$")
+    axes[0].axhline(0.0, color="k", lw=0.6)
+    axes[0].set_ylabel("(a) sole [mm]")
+    axes[1].set_ylabel("(b) spring top [mm]")
+    axes[2].set_ylabel("(c) force [N]")
+    if has_cop:
+        ax = axes[3]
+        ax.plot(trace.period_time, 1e3 * trace.period_cop_true[:, 0], label="CoP x, MuJoCo")
+        ax.plot(
+            trace.period_time,
+            1e3 * trace.period_cop_estimate[:, 0],
+            ls="--",
+            label="CoP x, springs",
+        )
+        ax.plot(trace.period_time, 1e3 * trace.period_cop_true[:, 1], label="CoP y, MuJoCo")
+        ax.plot(
+            trace.period_time,
+            1e3 * trace.period_cop_estimate[:, 1],
+            ls="--",
+            label="CoP y, springs",
+        )
+        ax.set_ylabel("(d) CoP [mm]")
+    for ax in axes:
+        ax.legend(fontsize=7, loc="upper right")
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(title)
     fig.tight_layout()
     return _save(fig, path)

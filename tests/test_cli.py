@@ -20,6 +20,15 @@ LAND_KEYS = {
     "settling_time_s",
     "stable",
 }
+DROP_KEYS = {
+    "peak_force_N",
+    "force_10ms_after_touchdown_N",
+    "final_position_error_m",
+    "final_force_error_N",
+    "settling_time_s",
+    "zmp_error_rms_m",
+    "stable",
+}
 ANALYZE_KEYS = {
     "pi_robust",
     "pi_worst_real_pole",
@@ -69,6 +78,26 @@ def test_analyze_without_derivative_has_no_counterexample(capsys):
     assert result["pid_counterexample"] is None
 
 
+def test_drop_json(capsys):
+    result = run_json(capsys, "drop", "--foot", "3d", "--h", "0.01", "--tilt-deg", "5", "--json")
+    assert DROP_KEYS <= result.keys()
+    assert result["stable"] is True and result["all_contacts_loaded"] is True
+    assert result["zmp_error_rms_m"] is not None
+
+
+def test_drop_rigid_has_no_zmp(capsys):
+    result = run_json(
+        capsys, "drop", "--foot", "rigid", "--controller", "position", "--duration", "1.2", "--json"
+    )
+    assert result["zmp_error_rms_m"] is None
+
+
+def test_drop_plot(tmp_path, capsys):
+    png = tmp_path / "drop.png"
+    run_json(capsys, "drop", "--foot", "2d", "--duration", "1.5", "--plot", str(png), "--json")
+    assert png.stat().st_size > 10_000
+
+
 def test_paper_writes_figures_and_summary(tmp_path, capsys):
     summary = run_json(capsys, "paper", "--out", str(tmp_path), "--sweep", "8", "--json")
     on_disk = json.loads((tmp_path / "summary.json").read_text())
@@ -77,6 +106,11 @@ def test_paper_writes_figures_and_summary(tmp_path, capsys):
         assert (tmp_path / summary["figures"][name]).stat().st_size > 10_000
     assert summary["force_10ms_after_touchdown_h2cm"]["paper_N"] == 8.2
     assert set(summary["controllers"]) == {"pi", "pid", "position", "compliance"}
+    mujoco = summary["mujoco"]
+    assert mujoco["fig5"]["rigid_over_spring"] >= 3.0
+    assert set(mujoco["landings_2d"]) == {"+4cm", "+2cm", "-2cm", "-4cm"}
+    for name in ("fig5", "fig6_mujoco", "fig9_mujoco", "beyond_tilt_10deg"):
+        assert (tmp_path / summary["figures"][name]).stat().st_size > 10_000
 
 
 @pytest.mark.parametrize(
@@ -94,6 +128,11 @@ def test_paper_writes_figures_and_summary(tmp_path, capsys):
         (["analyze", "--kp", "nan"], "nan"),
         (["analyze", "--grid", "0"], "0"),
         (["paper", "--out", "/tmp/unused", "--sweep", "0"], "0"),
+        (["drop", "--foot", "4d"], "4d"),
+        (["drop", "--tilt-deg", "40"], "40"),
+        (["drop", "--period", "0.0101"], "0.0101"),
+        (["drop", "--ground-stiffness", "nan"], "nan"),
+        (["drop", "--step-height", "-0.01"], "-0.01"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(capsys, argv, fragment):

@@ -300,3 +300,13 @@ def test_delay_of_one_period_still_lands():
 def test_mismatched_period_is_an_error():
     with pytest.raises(PcfsError, match="period"):
         simulate_landings(PIController(period=0.005), SCENARIO)
+
+
+def test_low_pass_filter_step_response():
+    """Exact discretisation: the step response is 1 - exp(-w_c t) at every sample."""
+    from pcfs.landing import LowPassFilter
+
+    f = LowPassFilter(cutoff=100.0, dt=2.5e-4, initial=0.0)
+    out = [float(f.update(1.0)) for _ in range(400)]
+    t = 2.5e-4 * np.arange(1, 401)
+    np.testing.assert_allclose(out, 1.0 - np.exp(-100.0 * t), rtol=1e-12)

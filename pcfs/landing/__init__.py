@@ -17,6 +17,7 @@ from pcfs.landing.controllers import (
     PositionController,
     make_controller,
 )
+from pcfs.landing.filters import LowPassFilter
 from pcfs.landing.model import DEFAULT_GROUND, FootParams, GroundParams, ground_force, spring_force
 from pcfs.landing.scenario import LandingScenario
 from pcfs.landing.simulate import LandingBatch, LandingTrace, plant_transition, simulate_landings
@@ -34,6 +35,7 @@ __all__ = [
     "LandingGains",
     "LandingScenario",
     "LandingTrace",
+    "LowPassFilter",
     "PIController",
     "PIDController",
     "PositionController",
