@@ -1,0 +1,185 @@
+"""The ``biped`` command line: ``stand`` and ``model export`` (``walk`` comes next).
+
+Every command prints a human summary, or with ``--json`` one JSON object on stdout.
+A user mistake prints one line on stderr and exits 2.
+"""
+
+from __future__ import annotations
+
+import os
+
+if not os.environ.get("DISPLAY"):
+    os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering, before mujoco loads
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import math  # noqa: E402
+import sys  # noqa: E402
+from collections.abc import Sequence  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import NoReturn  # noqa: E402
+
+from pcfs.errors import PcfsError  # noqa: E402
+
+__all__ = ["main"]
+
+EXIT_USAGE = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+def _json_ready(value: object) -> object:
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _json_ready(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_json_ready(v) for v in value]
+    return value
+
+
+class _Progress:
+    """A one-line progress bar on stderr (silent under --json or without a terminal)."""
+
+    def __init__(self, enabled: bool, label: str) -> None:
+        self.enabled = enabled and sys.stderr.isatty()
+        self.label = label
+
+    def __call__(self, fraction: float) -> None:
+        if self.enabled:
+            bar = "#" * int(30 * fraction)
+            print(
+                f"\r{self.label} [{bar:<30s}] {100 * fraction:5.1f} %",
+                end="",
+                file=sys.stderr,
+                flush=True,
+            )
+
+    def close(self) -> None:
+        if self.enabled:
+            print(file=sys.stderr)
+
+
+def _cmd_stand(args: argparse.Namespace) -> int:
+    from biped.balance import BalanceGains
+    from biped.episodes import run_stand
+    from biped.errors import BipedError
+    from biped.sim import Push
+
+    if not args.duration > 0:
+        raise BipedError(f"--duration must be > 0, got {args.duration}")
+    push = None
+    if args.push:
+        push = Push(args.push, args.push_direction, args.push_time, args.push_duration)
+    recorder_box = []
+
+    def frame(sim) -> None:
+        if args.video:
+            if not recorder_box:
+                from biped.video import VideoRecorder
+
+                recorder_box.append(VideoRecorder(sim.model, Path(args.video)))
+            recorder_box[0](sim.data)
+
+    progress = _Progress(not args.json, "standing")
+    result = run_stand(
+        duration=args.duration,
+        push=push,
+        gains=BalanceGains(enabled=not args.no_balance),
+        frame_callback=frame if args.video else None,
+        progress=progress,
+    )
+    progress.close()
+    out = {
+        "duration_s": args.duration,
+        "push_N": args.push,
+        "push_direction": args.push_direction if args.push else None,
+        "push_duration_s": args.push_duration if args.push else None,
+        "balance": not args.no_balance,
+        **result.metrics(),
+    }
+    if recorder_box:
+        out["video"] = str(recorder_box[0].write())
+    if args.json:
+        print(json.dumps(_json_ready(out)))
+    else:
+        print(
+            f"stood {result.sim_time_s:.2f} s: {'FELL' if result.fell else 'did not fall'}"
+            f" (max tilt {result.max_tilt_deg:.1f} deg)"
+        )
+        if result.zmp_error_rms_m is not None:
+            print(f"ZMP from springs vs MuJoCo CoP: RMS {1e3 * result.zmp_error_rms_m:.3f} mm")
+        print(f"base position estimate error: RMS {1e3 * result.base_position_error_m:.2f} mm")
+        print(f"real-time factor {result.rtf:.1f}")
+        if "video" in out:
+            print(f"video: {out['video']}")
+    return 0
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    from biped.model import export_model
+
+    files = export_model(Path(args.out))
+    out = {"out": str(Path(args.out).resolve()), "files": [str(f) for f in files]}
+    if args.json:
+        print(json.dumps(out))
+    else:
+        print(f"wrote {', '.join(f.name for f in files)} and assets/ to {out['out']}")
+        print(f"view it: python -m mujoco.viewer --mjcf {files[-1]}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``biped`` argument parser."""
+    parser = _Parser(prog="biped", description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("stand", help="stand on PCFS feet, optionally pushed")
+    p.add_argument("--duration", type=float, default=10.0, help="simulated time [s]")
+    p.add_argument("--push", type=float, default=0.0, help="push force on the pelvis [N]")
+    p.add_argument("--push-direction", default="x", help="x, -x, y or -y")
+    p.add_argument("--push-duration", type=float, default=0.2, help="[s]")
+    p.add_argument("--push-time", type=float, default=2.0, help="when the push starts [s]")
+    p.add_argument("--no-balance", action="store_true", help="hold the posture, no feedback")
+    p.add_argument("--video", metavar="MP4", help="write a short video (headless EGL)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_cmd_stand)
+
+    p = sub.add_parser("model", help="robot model files")
+    msub = p.add_subparsers(dest="model_command", required=True, parser_class=_Parser)
+    e = msub.add_parser("export", help="write a self-contained MJCF folder")
+    e.add_argument("--out", required=True, help="output folder")
+    e.add_argument("--json", action="store_true", help="print one JSON object")
+    e.set_defaults(func=_cmd_export)
+    return parser
+
+
+def _join_dash_values(argv: Sequence[str]) -> list[str]:
+    """Let ``--push-direction -x`` through argparse (it would read ``-x`` as an option)."""
+    out: list[str] = []
+    it = iter(argv)
+    for token in it:
+        if token == "--push-direction":
+            value = next(it, None)
+            out.append(token if value is None else f"{token}={value}")
+        else:
+            out.append(token)
+    return out
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``biped`` console script; returns the exit code."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = build_parser().parse_args(_join_dash_values(argv))
+    try:
+        return args.func(args)
+    except (PcfsError, OSError) as error:
+        print(f"biped {args.command}: error: {error}", file=sys.stderr)
+        return EXIT_USAGE
+
+
+if __name__ == "__main__":
+    sys.exit(main())

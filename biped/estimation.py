@@ -1,0 +1,154 @@
+"""State estimation from the sensing snapshot: base pose, CoM, ZMP from the springs.
+
+* Orientation: the IMU's.
+* Position: leg kinematics from the loaded feet. A foot that carries load is taken as not
+  moving; its contact points' world position (its *anchor*) is fixed when it becomes
+  loaded, and the base follows as ``anchor - (contacts relative to the base)``, the toes'
+  measured compression included. Both feet loaded: a load-weighted mean.
+* CoM: placo's, at the estimated state; its velocity by a filtered finite difference.
+* ZMP: :mod:`pcfs.zmp` over the eight toes, their loads from the spring displacements.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from biped.g1 import FOOT_SIDES, TOES, PcfsFootParams
+from biped.kinematics import load_placo_robot, placo_frame, set_placo_state
+from biped.sensing import Snapshot
+from pcfs.landing import LowPassFilter
+from pcfs.zmp import CopEstimate, center_of_pressure, combined_zmp, contact_loads
+
+__all__ = ["RobotEstimate", "StateEstimator"]
+
+
+def quat_to_matrix(q: NDArray) -> NDArray:
+    """Rotation matrix of a unit quaternion ``wxyz``."""
+    w, x, y, z = q / np.linalg.norm(q)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+@dataclass(frozen=True)
+class RobotEstimate:
+    """What the estimator believes (world frame, SI units)."""
+
+    time: float  # [s]
+    p_world_base: NDArray  # (3,) [m]
+    quat_world_base: NDArray  # (4,) wxyz
+    p_world_com: NDArray  # (3,) [m]
+    v_world_com: NDArray  # (3,) [m/s]
+    zmp: NDArray | None  # (3,) ZMP from the springs [m], None when unloaded
+    feet: dict[str, CopEstimate]  # per-foot centre of pressure and load
+    contacts: dict[str, NDArray]  # per-foot (4, 3) contact points in the world [m]
+
+    def load(self, side: str) -> float:
+        """Vertical load on one foot from its springs [N]."""
+        return self.feet[side].load
+
+
+class StateEstimator:
+    """Estimates the base, CoM and ZMP from :class:`Snapshot` s only.
+
+    Args:
+        foot: The PCFS foot parameters (toe stiffness, damping, mass).
+        dt: Update period [s].
+        min_load: Load above which a foot counts as on the ground [N].
+        com_velocity_cutoff: Filter of the CoM velocity [rad/s].
+    """
+
+    def __init__(
+        self,
+        foot: PcfsFootParams = PcfsFootParams(),
+        dt: float = 0.001,
+        min_load: float = 30.0,
+        com_velocity_cutoff: float = 60.0,
+    ) -> None:
+        self.foot = foot
+        self.dt = dt
+        self.min_load = min_load
+        self.robot = load_placo_robot(foot)
+        self._velocity = LowPassFilter(com_velocity_cutoff, dt, np.zeros(3))
+        self._anchors: dict[str, NDArray | None] = {side: None for side in FOOT_SIDES}
+        self._p_base = np.zeros(3)
+        self._last_com: NDArray | None = None
+        self.estimate: RobotEstimate | None = None
+
+    def reset(self, snapshot: Snapshot, p_world_base: NDArray) -> RobotEstimate:
+        """Start from a known base position (the odometry origin) [m]."""
+        self._p_base = np.asarray(p_world_base, dtype=float).copy()
+        self._anchors = {side: None for side in FOOT_SIDES}
+        self._last_com = None
+        self._velocity.output = np.zeros(3)
+        return self.update(snapshot)
+
+    def _relative_contacts(self, snapshot: Snapshot) -> dict[str, NDArray]:
+        """Contact points relative to the base origin, world axes, compression included."""
+        set_placo_state(self.robot, np.zeros(3), snapshot.orientation, snapshot.joints())
+        out = {}
+        for i, side in enumerate(FOOT_SIDES):
+            points = []
+            for j, toe in enumerate(TOES):
+                frame = placo_frame(self.robot, f"{side}_toe_{toe}")
+                points.append(frame[:3, 3] - frame[:3, 2] * snapshot.toe_displacements[i, j])
+            out[side] = np.array(points)
+        return out
+
+    def update(self, snapshot: Snapshot) -> RobotEstimate:
+        """Fold in one snapshot; returns the new estimate."""
+        relative = self._relative_contacts(snapshot)
+        preload = self.foot.toe_mass * 9.81
+        loads = {
+            side: contact_loads(
+                snapshot.toe_displacements[i],
+                self.foot.toe_stiffness,
+                preload,
+                snapshot.toe_rates[i],
+                self.foot.toe_damping,
+            )
+            for i, side in enumerate(FOOT_SIDES)
+        }
+        total = {side: float(loads[side].sum()) for side in FOOT_SIDES}
+        candidates, weights = [], []
+        for side in FOOT_SIDES:
+            mean = relative[side].mean(axis=0)
+            if total[side] >= self.min_load:
+                if self._anchors[side] is None:
+                    self._anchors[side] = self._p_base + mean
+                candidates.append(self._anchors[side] - mean)
+                weights.append(total[side])
+            else:
+                self._anchors[side] = None
+        if candidates:
+            self._p_base = np.average(np.array(candidates), axis=0, weights=weights)
+        p_base = self._p_base
+        # CoM at the estimated state (the placo state has the base at the origin).
+        com = np.asarray(self.robot.com_world()) + p_base
+        if self._last_com is not None:
+            self._velocity.update((com - self._last_com) / self.dt)
+        self._last_com = com
+        contacts = {side: relative[side] + p_base for side in FOOT_SIDES}
+        feet = {
+            side: center_of_pressure(contacts[side], loads[side], self.min_load / 4)
+            for side in FOOT_SIDES
+        }
+        zmp = combined_zmp(feet.values(), self.min_load)
+        self.estimate = RobotEstimate(
+            time=snapshot.time,
+            p_world_base=p_base.copy(),
+            quat_world_base=snapshot.orientation.copy(),
+            p_world_com=com,
+            v_world_com=self._velocity.output.copy(),
+            zmp=zmp.point,
+            feet=feet,
+            contacts=contacts,
+        )
+        return self.estimate

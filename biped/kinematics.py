@@ -1,0 +1,67 @@
+"""The placo/Pinocchio view of the G1 on PCFS feet (same URDF as the MuJoCo model).
+
+placo's :class:`HumanoidRobot` needs the frames ``left_foot``, ``right_foot`` and ``trunk``;
+:mod:`biped.g1` adds them, and one frame per PCFS contact (``left_toe_fl`` …). The toes are
+fixed here at their unloaded positions.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import placo
+from numpy.typing import NDArray
+
+from biped.errors import FrameNotFoundError
+from biped.g1 import JOINT_NAMES, PcfsFootParams, pcfs_urdf
+
+__all__ = ["load_placo_robot", "placo_frame", "set_placo_state"]
+
+
+@lru_cache(maxsize=2)
+def _urdf_file(params: PcfsFootParams) -> Path:
+    folder = Path(tempfile.mkdtemp(prefix="g1_pcfs_"))
+    path = folder / "robot.urdf"
+    path.write_text(pcfs_urdf(params))
+    return path
+
+
+def load_placo_robot(params: PcfsFootParams = PcfsFootParams()) -> placo.HumanoidRobot:
+    """A new placo ``HumanoidRobot`` of the G1 with PCFS frames (self-collisions off)."""
+    return placo.HumanoidRobot(str(_urdf_file(params)), placo.Flags.ignore_collisions)
+
+
+def placo_frame(robot: placo.HumanoidRobot, name: str) -> NDArray[np.float64]:
+    """``T_world_<name>`` (4×4) of a placo robot.
+
+    Raises:
+        FrameNotFoundError: the frame does not exist (the message lists those that do).
+    """
+    names = list(robot.frame_names())
+    if name not in names:
+        raise FrameNotFoundError(name, names)
+    return np.asarray(robot.get_T_world_frame(name))
+
+
+def set_placo_state(
+    robot: placo.HumanoidRobot,
+    p_world_base: NDArray[np.float64],
+    quat_world_base_wxyz: NDArray[np.float64],
+    joints: dict[str, float],
+) -> None:
+    """Set the floating base and the joint angles, then update the kinematics.
+
+    The base quaternion is in MuJoCo's order (wxyz).
+    """
+    w, x, y, z = quat_world_base_wxyz
+    q = np.asarray(robot.state.q).copy()
+    q[:3] = p_world_base
+    q[3:7] = [x, y, z, w]  # Pinocchio: xyzw
+    robot.state.q = q
+    for name in JOINT_NAMES:
+        if name in joints:
+            robot.set_joint(name, float(joints[name]))
+    robot.update_kinematics()

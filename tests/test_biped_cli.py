@@ -1,0 +1,65 @@
+"""The ``biped`` command line: JSON keys and error exits."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from biped.cli import main
+
+STAND_KEYS = {"fell", "max_tilt_deg", "zmp_error_rms_m", "base_position_error_m", "rtf"}
+
+
+def exit_code(argv):
+    try:
+        return main(argv)
+    except SystemExit as exit_:
+        return exit_.code
+
+
+def test_stand_json(capsys):
+    assert (
+        main(
+            [
+                "stand",
+                "--duration",
+                "1",
+                "--push",
+                "20",
+                "--push-direction",
+                "-x",
+                "--push-time",
+                "0.3",
+                "--json",
+            ]
+        )
+        == 0
+    )
+    out = capsys.readouterr().out
+    result = json.loads(out)
+    assert STAND_KEYS <= result.keys()
+    assert result["fell"] is False and result["push_direction"] == "-x"
+
+
+@pytest.mark.parametrize(
+    "argv, fragment",
+    [
+        (["stand", "--push", "40", "--push-direction", "z"], "'z'"),
+        (["stand", "--duration", "-1"], "-1"),
+        (["stand", "--push", "-5"], "-5"),
+        (["stand", "--duration", "abc"], "abc"),
+        (["stand", "--video", "/tmp/out.avi", "--duration", "0.1"], "out.avi"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(capsys, argv, fragment):
+    assert exit_code(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    lines = [line for line in err if not line.startswith("WARNING")]
+    assert len(lines) == 1 and fragment in lines[0]
+
+
+def test_model_export_json(tmp_path, capsys):
+    assert main(["model", "export", "--out", str(tmp_path), "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert any(f.endswith("scene.xml") for f in result["files"])
