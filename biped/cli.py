@@ -1,4 +1,4 @@
-"""The ``biped`` command line: ``stand`` and ``model export`` (``walk`` comes next).
+"""The ``biped`` command line: ``stand``, ``walk`` and ``model export``.
 
 Every command prints a human summary, or with ``--json`` one JSON object on stdout.
 A user mistake prints one line on stderr and exits 2.
@@ -119,6 +119,80 @@ def _cmd_stand(args: argparse.Namespace) -> int:
     return 0
 
 
+def _video_callback(path: str | None):
+    """A frame callback that records a video into ``path`` (None: no callback)."""
+    if not path:
+        return None, []
+    box: list = []
+
+    def frame(sim) -> None:
+        if not box:
+            from biped.video import VideoRecorder
+
+            box.append(VideoRecorder(sim.model, Path(path)))
+        box[0](sim.data)
+
+    return frame, box
+
+
+def _cmd_walk(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from biped.episodes import run_walk
+    from biped.errors import BipedError
+    from biped.sim import Push
+    from walking import WalkCommand
+
+    if args.terrain != "flat":
+        raise BipedError(f"unknown terrain {args.terrain!r} (known: flat)")
+    if not args.duration > 0:
+        raise BipedError(f"--duration must be > 0, got {args.duration}")
+    if args.log and not args.log.endswith(".npz"):
+        raise BipedError(f"--log must end in .npz: {args.log}")
+    command = WalkCommand(args.vx, args.vy, args.yaw_rate)
+    push = (
+        Push(args.push, args.push_direction, args.push_time, args.push_duration)
+        if args.push
+        else None
+    )
+    frame, box = _video_callback(args.video)
+    progress = _Progress(not args.json, "walking")
+    result = run_walk(command, args.duration, push=push, frame_callback=frame, progress=progress)
+    progress.close()
+    out = {
+        "terrain": args.terrain,
+        "vx": args.vx,
+        "vy": args.vy,
+        "yaw_rate": args.yaw_rate,
+        "seed": args.seed,
+        **result.metrics(),
+    }
+    if box:
+        out["video"] = str(box[0].write())
+    if args.log:
+        Path(args.log).parent.mkdir(parents=True, exist_ok=True)
+        np.savez(args.log, **result.log)
+        out["log"] = args.log
+    if args.json:
+        print(json.dumps(_json_ready(out)))
+    else:
+        status = f"FELL at {result.fall_time_s:.2f} s" if result.fell else "did not fall"
+        print(
+            f"walked {result.sim_time_s:.1f} s: {status}; {result.distance_m:.2f} m, "
+            f"{result.steps} steps, turned {result.turned_rad:.2f} rad"
+        )
+        if result.zmp_error_rms_m is not None:
+            print(
+                f"spring ZMP vs MuJoCo CoP (single support): RMS "
+                f"{1e3 * result.zmp_error_rms_m:.2f} mm"
+            )
+        print(f"max tilt {result.max_tilt_deg:.1f} deg, real-time factor {result.rtf:.1f}")
+        for key in ("video", "log"):
+            if key in out:
+                print(f"{key}: {out[key]}")
+    return 0
+
+
 def _cmd_export(args: argparse.Namespace) -> int:
     from biped.model import export_model
 
@@ -147,6 +221,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--video", metavar="MP4", help="write a short video (headless EGL)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_stand)
+
+    p = sub.add_parser("walk", help="walk on PCFS feet")
+    p.add_argument("--terrain", default="flat", help="flat (more terrains come next)")
+    p.add_argument("--duration", type=float, default=30.0, help="simulated time [s]")
+    p.add_argument("--vx", type=float, default=0.2, help="forward speed [m/s]")
+    p.add_argument("--vy", type=float, default=0.0, help="leftward speed [m/s]")
+    p.add_argument("--yaw-rate", type=float, default=0.0, help="turn rate [rad/s]")
+    p.add_argument("--seed", type=int, default=0, help="seed (flat ground: no randomness)")
+    p.add_argument("--push", type=float, default=0.0, help="push on the pelvis [N]")
+    p.add_argument("--push-direction", default="y", help="x, -x, y or -y")
+    p.add_argument("--push-duration", type=float, default=0.2, help="[s]")
+    p.add_argument("--push-time", type=float, default=5.0, help="when the push starts [s]")
+    p.add_argument("--video", metavar="MP4", help="write a short video (headless EGL)")
+    p.add_argument("--log", metavar="NPZ", help="write the time series")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_cmd_walk)
 
     p = sub.add_parser("model", help="robot model files")
     msub = p.add_subparsers(dest="model_command", required=True, parser_class=_Parser)

@@ -78,10 +78,10 @@ class PcfsFootParams:
     1 ms physics step.
     """
 
-    toe_stiffness: float = 3.0e4  # each toe spring [N/m]
-    toe_damping: float = 80.0  # each toe damper [N s/m] (zeta 0.73)
+    toe_stiffness: float = 1.0e5  # each toe spring [N/m]
+    toe_damping: float = 200.0  # each toe damper [N s/m] (zeta 0.71)
     toe_mass: float = 0.05  # each toe [kg]
-    toe_armature: float = 0.05  # each toe slide [kg]
+    toe_armature: float = 0.15  # each toe slide [kg]
     toe_travel: float = 0.015  # slide range each way [m]
     toe_radius: float = 0.01  # contact sphere [m]
     front_x: float = 0.12  # toes' x in the ankle roll frame [m] (G1 sole spheres)

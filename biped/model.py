@@ -43,14 +43,15 @@ __all__ = [
 ROBOT_GEOM_GROUP = 3  # collision geoms of the robot
 TOE_GEOM_GROUP = 4
 
-# URDF effort limits [N m] (also in the URDF; repeated per joint group for the servos).
+# Position-servo stiffness of the leg joints [N m/rad]; their torques stay limited to the
+# URDF's efforts. Stiff enough that single support on one leg sags by well under a degree.
 _LEG_GAINS = {
-    "hip_pitch": 500.0,
-    "hip_roll": 500.0,
-    "hip_yaw": 300.0,
-    "knee": 500.0,
-    "ankle_pitch": 400.0,
-    "ankle_roll": 300.0,
+    "hip_pitch": 1500.0,
+    "hip_roll": 1500.0,
+    "hip_yaw": 600.0,
+    "knee": 1500.0,
+    "ankle_pitch": 800.0,
+    "ankle_roll": 600.0,
 }
 
 
@@ -60,7 +61,7 @@ class BipedModelParams:
 
     foot: PcfsFootParams = field(default_factory=PcfsFootParams)
     timestep: float = 0.001  # physics step [s]
-    leg_damping_ratio: float = 0.03  # servo kd = ratio * kp [s]
+    leg_damping_ratio: float = 0.02  # servo kd = ratio * kp [s]
     waist_kp: float = 300.0  # [N m/rad]
     arm_kp: float = 60.0  # [N m/rad]
     arm_kd: float = 2.0  # [N m s/rad]
@@ -130,6 +131,9 @@ def robot_spec(params: BipedModelParams = BipedModelParams()) -> mujoco.MjSpec:
     for geom in spec.geoms:
         if geom.contype == 0 and geom.conaffinity == 0:
             geom.group = 2  # visual
+        elif geom.parent.name.endswith("ankle_roll_link"):
+            # The sole's hull reaches the contact plane: the toes are the foot's contacts.
+            geom.contype, geom.conaffinity, geom.group = 0, 0, 2
         else:
             geom.contype, geom.conaffinity, geom.group = 0, 1, ROBOT_GEOM_GROUP
             geom.solref = list(params.contact_solref)

@@ -11,7 +11,7 @@ import numpy as np
 import placo
 from numpy.typing import NDArray
 
-from biped.g1 import JOINT_NAMES, PcfsFootParams
+from biped.g1 import JOINT_NAMES, LEG_JOINTS, PcfsFootParams
 from biped.kinematics import load_placo_robot, set_placo_state
 
 __all__ = ["WholeBodyIK"]
@@ -44,9 +44,19 @@ class WholeBodyIK:
         self.posture = self.solver.add_joints_task()
         self.posture.set_joints(dict(posture))
         self.posture.configure("posture", "soft", 1e-2)
+        # The legs do the work: waist and arms stay at their posture (set at reset).
+        self.masked = tuple(name for name in JOINT_NAMES if name not in LEG_JOINTS)
+        for name in self.masked:
+            self.solver.mask_dof(name)
+        self._posture = dict(posture)
 
     def reset(self, p_world_base: NDArray, quat_world_base: NDArray, joints: dict[str, float]):
-        """Put the commanded robot at a state (e.g. the estimated one)."""
+        """Put the commanded robot at a state (e.g. the estimated one).
+
+        The masked joints (waist, arms) go to their posture.
+        """
+        joints = dict(joints)
+        joints.update({name: self._posture[name] for name in self.masked})
         set_placo_state(self.robot, p_world_base, quat_world_base, joints)
 
     def frame(self, name: str) -> NDArray:

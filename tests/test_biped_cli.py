@@ -59,6 +59,42 @@ def test_bad_input_is_one_line_and_exit_2(capsys, argv, fragment):
     assert len(lines) == 1 and fragment in lines[0]
 
 
+def test_walk_json_and_log(tmp_path, capsys):
+    log = tmp_path / "walk.npz"
+    assert main(["walk", "--duration", "2", "--log", str(log), "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    walk_keys = {
+        "fell",
+        "fall_time_s",
+        "distance_m",
+        "steps",
+        "sim_time_s",
+        "wall_time_s",
+        "rtf",
+        "zmp_error_rms_m",
+        "max_tilt_deg",
+    }
+    assert walk_keys <= result.keys()
+    import numpy as np
+
+    assert "zmp_x" in np.load(log).files
+
+
+@pytest.mark.parametrize(
+    "argv, fragment",
+    [
+        (["walk", "--vx", "2"], "2.0"),
+        (["walk", "--terrain", "moon"], "moon"),
+        (["walk", "--duration", "0"], "0"),
+        (["walk", "--log", "out.csv"], "out.csv"),
+    ],
+)
+def test_walk_bad_input(capsys, argv, fragment):
+    assert exit_code(argv) == 2
+    lines = [x for x in capsys.readouterr().err.splitlines() if not x.startswith("WARNING")]
+    assert len(lines) == 1 and fragment in lines[0]
+
+
 def test_model_export_json(tmp_path, capsys):
     assert main(["model", "export", "--out", str(tmp_path), "--json"]) == 0
     result = json.loads(capsys.readouterr().out)

@@ -2,24 +2,35 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
-@pytest.mark.parametrize("script", ["pcfs_landing.py"])
-def test_example_runs(script, tmp_path):
-    out = tmp_path / "plot.png"
-    proc = subprocess.run(
-        [sys.executable, str(EXAMPLES / script), "--headless", "--out", str(out)],
+def _run(script: str, *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, str(EXAMPLES / script), "--headless", *args],
         capture_output=True,
         text=True,
         check=False,
         timeout=600,
+        env={**os.environ, "MUJOCO_GL": "egl"},
     )
+
+
+def test_pcfs_landing_example(tmp_path):
+    out = tmp_path / "plot.png"
+    proc = _run("pcfs_landing.py", "--out", str(out))
     assert proc.returncode == 0, proc.stderr
     assert "pi" in proc.stdout and out.stat().st_size > 10_000
+
+
+def test_g1_walk_flat_example(tmp_path):
+    proc = _run("g1_walk_flat.py", "--duration", "3", "--out", str(tmp_path))
+    assert proc.returncode == 0, proc.stderr
+    assert "fell                     False" in proc.stdout
+    assert (tmp_path / "zmp_com.png").stat().st_size > 10_000
+    assert (tmp_path / "walk.mp4").stat().st_size > 1_000

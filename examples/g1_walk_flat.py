@@ -1,0 +1,84 @@
+"""Walk the Unitree G1 on PCFS feet over flat ground: the demo to run first.
+
+Walks forward at 0.2 m/s, prints a summary, writes a short video (rendered headless with
+``MUJOCO_GL=egl``) and a plot of the planned and measured ZMP and CoM, into ``--out``
+(default: ``g1_walk_flat/`` next to this script).
+
+    python examples/g1_walk_flat.py [--duration 10] [--vx 0.2] [--no-video] [--out DIR]
+"""
+
+from __future__ import annotations
+
+import os
+
+if not os.environ.get("DISPLAY"):
+    os.environ.setdefault("MUJOCO_GL", "egl")
+
+import argparse  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from biped.episodes import run_walk  # noqa: E402
+from walking import WalkCommand  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
+
+
+def plot_zmp_com(log: dict[str, np.ndarray], path: Path) -> Path:
+    """Planned vs measured ZMP and CoM against time."""
+    t = log["t"]
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for ax, axis in zip(axes, ("x", "y"), strict=True):
+        ax.plot(t, log[f"plan_zmp_{axis}"], "k--", lw=0.8, label="planned ZMP")
+        ax.plot(t, log[f"zmp_{axis}"], lw=0.8, label="ZMP from the springs")
+        ax.plot(t, log[f"cop_{axis}"], lw=0.6, alpha=0.7, label="MuJoCo CoP")
+        ax.plot(t, log[f"plan_com_{axis}"], "C3--", lw=1.0, label="planned CoM")
+        ax.plot(t, log[f"com_{axis}"], "C3", lw=1.0, label="estimated CoM")
+        ax.set_ylabel(f"{axis} [m]")
+    axes[0].legend(fontsize=7, ncol=3)
+    axes[1].set_xlabel("time [s]")
+    fig.suptitle("G1 on PCFS feet, flat ground: ZMP and CoM")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def main() -> None:
+    """Run the demo."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--duration", type=float, default=10.0, help="simulated time [s]")
+    parser.add_argument("--vx", type=float, default=0.2, help="forward speed [m/s]")
+    parser.add_argument("--out", type=Path, default=HERE / "g1_walk_flat", help="output folder")
+    parser.add_argument("--no-video", action="store_true", help="skip the video")
+    parser.add_argument("--headless", action="store_true", help="never open a window (default)")
+    args = parser.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    recorder = []
+
+    def frame(sim) -> None:
+        if not recorder:
+            from biped.video import VideoRecorder
+
+            recorder.append(
+                VideoRecorder(sim.model, args.out / "walk.mp4", fps=15, width=320, height=240)
+            )
+        recorder[0](sim.data)
+
+    result = run_walk(
+        WalkCommand(vx=args.vx), args.duration, frame_callback=None if args.no_video else frame
+    )
+    for key, value in result.metrics().items():
+        print(f"{key:24s} {value}")
+    print(f"plot: {plot_zmp_com(result.log, args.out / 'zmp_com.png')}")
+    if recorder:
+        print(f"video: {recorder[0].write()}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,45 @@
+"""The walking stabilizer: DCM feedback on the commanded CoM.
+
+With stiff position servos and PCFS springs under the soles, the robot follows a CoM
+command only approximately; the divergent component of motion ``ξ = c + ċ / ω`` measured
+by the estimator (IMU orientation, leg kinematics from the loaded feet, spring ZMP in the
+estimate) is driven back to the plan's by moving the commanded CoM against the error::
+
+    c_cmd = c_plan - K_ξ (ξ - ξ_plan),   |c_cmd - c_plan| <= max_offset
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pcfs.errors import check_non_negative, check_positive
+
+__all__ = ["DcmStabilizer"]
+
+
+@dataclass(frozen=True)
+class DcmStabilizer:
+    """DCM feedback gain and bound."""
+
+    gain: float = 1.0  # K_ξ [-]
+    max_offset: float = 0.05  # [m]
+
+    def __post_init__(self) -> None:
+        check_non_negative("stabilizer gain", self.gain)
+        check_positive("stabilizer max offset [m]", self.max_offset)
+
+    def com_command(
+        self, c_plan: NDArray, v_plan: NDArray, c: NDArray, v: NDArray, omega: float
+    ) -> NDArray:
+        """Commanded CoM [m] from the planned and estimated CoM positions and velocities."""
+        error = (c[:2] + v[:2] / omega) - (c_plan[:2] + v_plan[:2] / omega)
+        offset = -self.gain * error
+        norm = float(np.linalg.norm(offset))
+        if norm > self.max_offset:
+            offset *= self.max_offset / norm
+        command = np.array(c_plan, dtype=float)
+        command[:2] += offset
+        return command
