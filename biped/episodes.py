@@ -198,6 +198,7 @@ def run_walk(
     stand_time: float = 0.3,
     frame_callback: Callable[[BipedSim], None] | None = None,
     progress: Callable[[float], None] | None = None,
+    timings: dict[str, float] | None = None,
 ) -> WalkResult:
     """Stand ``stand_time`` seconds, then walk on ``command`` until ``duration``.
 
@@ -212,6 +213,8 @@ def run_walk(
         stand_time: Standing before the first step [s].
         frame_callback: Called every control step.
         progress: Called with the fraction done.
+        timings: If given, filled with the wall time per stage [s] (physics, estimation,
+            planning, stabilizer_and_ik, scoring).
     """
     from walking import DcmStabilizer, GaitParams, WalkCommand, WalkingController
 
@@ -251,15 +254,21 @@ def run_walk(
     log = {k: np.full(n_steps, np.nan) for k in keys}
     fell, fall_time, diverged, walking = False, None, False, False
     yaw, last_yaw = 0.0, _yaw(sim.data.qpos[3:7])
+    stage = {"physics": 0.0, "estimation": 0.0, "scoring": 0.0}
     wall = time.perf_counter()
     for k in range(n_steps):
+        t0 = time.perf_counter()
         snapshot = sim.step(targets, n_sub)
+        t1 = time.perf_counter()
         estimate = estimator.update(snapshot)
+        t2 = time.perf_counter()
+        stage["physics"] += t1 - t0
+        stage["estimation"] += t2 - t1
         now_yaw = _yaw(sim.data.qpos[3:7])
         yaw += (now_yaw - last_yaw + np.pi) % (2 * np.pi) - np.pi  # unwrapped turn
         last_yaw = now_yaw
         if not walking and snapshot.time >= stand_time:
-            targets = walker.start(snapshot, estimate, command, estimator.robot)
+            targets = walker.start(snapshot, estimate, command)
             walking = True
         elif walking:
             targets = walker.step(snapshot, estimate)
@@ -267,6 +276,7 @@ def run_walk(
             targets = stand.step(estimate)
         if frame_callback is not None:
             frame_callback(sim)
+        t3 = time.perf_counter()
         t = sim.time
         base = sim.truth.base_position(sim.data)
         base_err.append(float(np.linalg.norm(estimate.p_world_base - base)))
@@ -293,9 +303,13 @@ def run_walk(
         if sim.truth.fallen(sim.data):
             fell, fall_time = True, t
             break
+        stage["scoring"] += time.perf_counter() - t3
         if progress is not None and k % 100 == 0:
             progress(k / n_steps)
     wall = time.perf_counter() - wall
+    if timings is not None:
+        timings.update(stage)
+        timings.update(walker.timings)
     zmp, base = np.array(zmp_err), np.array(base_err)
     return WalkResult(
         fell=fell,

@@ -49,6 +49,7 @@ class RobotEstimate:
     zmp: NDArray | None  # (3,) ZMP from the springs [m], None when unloaded
     feet: dict[str, CopEstimate]  # per-foot centre of pressure and load
     contacts: dict[str, NDArray]  # per-foot (4, 3) contact points in the world [m]
+    T_world_feet: dict[str, NDArray]  # per-foot pose of the foot frame (unloaded toes)
 
     def load(self, side: str) -> float:
         """Vertical load on one foot from its springs [N]."""
@@ -91,8 +92,12 @@ class StateEstimator:
         return self.update(snapshot)
 
     def _relative_contacts(self, snapshot: Snapshot) -> dict[str, NDArray]:
-        """Contact points relative to the base origin, world axes, compression included."""
+        """Contact points relative to the base origin, world axes, compression included.
+
+        Also keeps the feet frames relative to the base (``self._relative_feet``).
+        """
         set_placo_state(self.robot, np.zeros(3), snapshot.orientation, snapshot.joints())
+        self._relative_feet = {side: placo_frame(self.robot, f"{side}_foot") for side in FOOT_SIDES}
         out = {}
         for i, side in enumerate(FOOT_SIDES):
             points = []
@@ -136,6 +141,11 @@ class StateEstimator:
             self._velocity.update((com - self._last_com) / self.dt)
         self._last_com = com
         contacts = {side: relative[side] + p_base for side in FOOT_SIDES}
+        feet_poses = {}
+        for side in FOOT_SIDES:
+            pose = self._relative_feet[side].copy()
+            pose[:3, 3] += p_base
+            feet_poses[side] = pose
         feet = {
             side: center_of_pressure(contacts[side], loads[side], self.min_load / 4)
             for side in FOOT_SIDES
@@ -150,5 +160,6 @@ class StateEstimator:
             zmp=zmp.point,
             feet=feet,
             contacts=contacts,
+            T_world_feet=feet_poses,
         )
         return self.estimate

@@ -40,10 +40,15 @@ def placo_frame(robot: placo.HumanoidRobot, name: str) -> NDArray[np.float64]:
     Raises:
         FrameNotFoundError: the frame does not exist (the message lists those that do).
     """
-    names = list(robot.frame_names())
+    names = _FRAME_NAMES.get(id(robot))
+    if names is None:
+        names = _FRAME_NAMES[id(robot)] = frozenset(robot.frame_names())
     if name not in names:
         raise FrameNotFoundError(name, names)
     return np.asarray(robot.get_T_world_frame(name))
+
+
+_FRAME_NAMES: dict[int, frozenset[str]] = {}  # frame names by robot (they never change)
 
 
 def set_placo_state(

@@ -8,11 +8,13 @@ Each control step::
 
 from __future__ import annotations
 
+import time
+from collections import defaultdict
+
 import numpy as np
 from numpy.typing import NDArray
 
 from biped.estimation import RobotEstimate
-from biped.kinematics import placo_frame, set_placo_state
 from biped.model import BipedModelParams, stand_posture
 from biped.sensing import Snapshot
 from biped.wbc import WholeBodyIK
@@ -45,39 +47,30 @@ class WalkingController:
         self.planner = WalkPlanner(self.ik.robot, gait)
         self.targets: PlannedTargets | None = None
         self.c_cmd = np.zeros(3)
+        self.timings: dict[str, float] = defaultdict(float)  # wall time per stage [s]
 
-    def start(
-        self, snapshot: Snapshot, estimate: RobotEstimate, command: WalkCommand, kinematics
-    ) -> NDArray:
-        """Start walking from the current (standing) state; returns the joint targets.
-
-        Args:
-            snapshot: Current sensing.
-            estimate: Current estimate.
-            command: Walk command.
-            kinematics: A placo robot for the estimated feet (the estimator's).
-        """
-        self._kinematics = kinematics
+    def start(self, snapshot: Snapshot, estimate: RobotEstimate, command: WalkCommand) -> NDArray:
+        """Start walking from the current (standing) state; returns the joint targets."""
         self.ik.reset(estimate.p_world_base, estimate.quat_world_base, snapshot.joints())
-        left, right = self._feet(snapshot, estimate)
-        self.planner.start(command, left, right, snapshot.time)
-        self._t0 = snapshot.time
+        self.planner.start(
+            command, estimate.T_world_feet["left"], estimate.T_world_feet["right"], snapshot.time
+        )
         return self.step(snapshot, estimate)
-
-    def _feet(self, snapshot: Snapshot, estimate: RobotEstimate) -> tuple[NDArray, NDArray]:
-        set_placo_state(
-            self._kinematics, estimate.p_world_base, estimate.quat_world_base, snapshot.joints()
-        )
-        return placo_frame(self._kinematics, "left_foot"), placo_frame(
-            self._kinematics, "right_foot"
-        )
 
     def step(self, snapshot: Snapshot, estimate: RobotEstimate) -> NDArray:
         """One control step; returns the joint targets (``JOINT_NAMES`` order) [rad]."""
         t = snapshot.time
-        left, right = self._feet(snapshot, estimate)
-        self.planner.update(t, {"left": left, "right": right})
+        start = time.perf_counter()
+        omega = self.planner.omega
+        dcm_error = None
+        if self.targets is not None:
+            plan = self.targets
+            dcm_error = (estimate.p_world_com[:2] + estimate.v_world_com[:2] / omega) - (
+                plan.p_world_CoM[:2] + plan.v_world_CoM[:2] / omega
+            )
+        self.planner.update(t, estimate.T_world_feet, dcm_error)
         self.targets = target = self.planner.targets(t)
+        planned = time.perf_counter()
         self.c_cmd = self.stabilizer.com_command(
             target.p_world_CoM,
             target.v_world_CoM,
@@ -85,6 +78,9 @@ class WalkingController:
             estimate.v_world_com,
             self.planner.omega,
         )
-        return self.ik.solve(
+        joints = self.ik.solve(
             target.T_world_left, target.T_world_right, self.c_cmd, target.R_world_trunk
         )
+        self.timings["planning"] += planned - start
+        self.timings["stabilizer_and_ik"] += time.perf_counter() - planned
+        return joints

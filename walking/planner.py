@@ -63,7 +63,9 @@ class WalkPlanner:
         self.omega = math.sqrt(9.81 / gait.com_height)
         self._last_replan = 0.0
         self._support: str | None = None
+        self._step = (0.0, 0.0, 0.0)
         self.steps = 0
+        self.adjustments = 0  # replans that moved footsteps against a DCM error
 
     def start(
         self, command: WalkCommand, T_world_left: NDArray, T_world_right: NDArray, t: float = 0.0
@@ -83,15 +85,40 @@ class WalkPlanner:
 
     def command(self, command: WalkCommand) -> None:
         """Change the walk command (taken into account at the next replan)."""
-        dx, dy, dtheta = command.step(self.gait)
-        self.footsteps_planner.configure(dx, dy, dtheta, int(self.gait.steps_ahead))
+        self._step = command.step(self.gait)
+        self._configure(*self._step)
 
-    def update(self, t: float, T_world_stance: dict[str, NDArray]) -> None:
-        """Re-anchor at a new single support and replan when due.
+    def _configure(self, dx: float, dy: float, dtheta: float) -> None:
+        g = self.gait
+        self.footsteps_planner.configure(
+            float(np.clip(dx, -g.max_dx, g.max_dx)),
+            float(np.clip(dy, -g.max_dy, g.max_dy)),
+            float(np.clip(dtheta, -g.max_dtheta, g.max_dtheta)),
+            int(g.steps_ahead),
+        )
+
+    def _replan(self, t: float) -> bool:
+        traj = self.trajectory
+        if not self.generator.can_replan_supports(traj, t):
+            return False
+        supports = self.generator.replan_supports(
+            self.footsteps_planner, traj, t, self._last_replan
+        )
+        self.trajectory = self.generator.replan(supports, traj, t)
+        self._last_replan = t
+        return True
+
+    def update(
+        self, t: float, T_world_stance: dict[str, NDArray], dcm_error: NDArray | None = None
+    ) -> None:
+        """Re-anchor at a new single support, and replan when due or when pushed.
 
         Args:
             t: Time [s].
             T_world_stance: Estimated poses of the feet, by side (``"left"``, ``"right"``).
+            dcm_error: Estimated minus planned DCM, horizontal, world frame [m]. Beyond
+                ``gait.step_adjust_threshold`` the next footsteps move by
+                ``gait.step_adjust_gain`` times it (capture-point step adjustment).
         """
         traj = self.trajectory
         support = "both" if traj.support_is_both(t) else str(traj.support_side(t))
@@ -100,14 +127,25 @@ class WalkPlanner:
             planned = traj.get_T_world_left(t) if support == "left" else traj.get_T_world_right(t)
             traj.apply_transform(planar(T_world_stance[support]) @ np.linalg.inv(planar(planned)))
         self._support = support
-        if t - self._last_replan >= self.gait.replan_period and self.generator.can_replan_supports(
-            traj, t
-        ):
-            supports = self.generator.replan_supports(
-                self.footsteps_planner, traj, t, self._last_replan
-            )
-            self.trajectory = self.generator.replan(supports, traj, t)
-            self._last_replan = t
+        g = self.gait
+        pushed = (
+            dcm_error is not None
+            and g.step_adjust_gain > 0.0
+            and float(np.linalg.norm(dcm_error)) > g.step_adjust_threshold
+        )
+        if pushed and t - self._last_replan >= g.step_adjust_interval:
+            heading = T_world_stance["left"]
+            yaw = math.atan2(heading[1, 0], heading[0, 0])
+            c, s = math.cos(yaw), math.sin(yaw)
+            ex = c * dcm_error[0] + s * dcm_error[1]  # the error in the heading frame
+            ey = -s * dcm_error[0] + c * dcm_error[1]
+            dx, dy, dtheta = self._step
+            self._configure(dx + g.step_adjust_gain * ex, dy + g.step_adjust_gain * ey, dtheta)
+            if self._replan(t):
+                self.adjustments += 1
+            self._configure(*self._step)
+        elif t - self._last_replan >= g.replan_period:
+            self._replan(t)
 
     def targets(self, t: float) -> PlannedTargets:
         """Planned feet, CoM, ZMP and trunk orientation at ``t``."""
