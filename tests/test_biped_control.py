@@ -75,9 +75,9 @@ def test_survives_a_40N_push(direction):
     assert not result.fell
 
 
-def test_balance_feedback_is_what_saves_a_60N_push():
-    """Holding the posture falls to 60 N forward; the DCM feedback survives it."""
-    push = Push(60.0, "x", 1.0, 0.2)
+def test_balance_feedback_is_what_saves_a_70N_push():
+    """Holding the posture falls to 70 N forward for 0.2 s; the DCM feedback survives it."""
+    push = Push(70.0, "x", 1.0, 0.2)
     assert run_stand(duration=4.0, push=push, gains=BalanceGains(enabled=False)).fell
     assert not run_stand(duration=4.0, push=push).fell
 

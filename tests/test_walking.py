@@ -46,6 +46,29 @@ def test_planar_keeps_x_y_yaw():
     np.testing.assert_allclose(P[:3, 3], [1.0, 2.0, 0.0])
 
 
+def test_step_adjustment_moves_the_next_footsteps():
+    """A DCM error beyond the threshold replans with the footsteps shifted towards it."""
+    planner = WalkPlanner(load_placo_robot(), GaitParams())
+    left, right = np.eye(4), np.eye(4)
+    left[1, 3], right[1, 3] = 0.1185, -0.1185
+    planner.start(WalkCommand(0.2), left, right)
+    t = 1.3  # left single support
+    now = planner.targets(t)
+    before = planner.targets(2.6).T_world_right[1, 3]
+    planner.update(
+        t, {"left": now.T_world_left, "right": now.T_world_right}, dcm_error=np.array([0.0, -0.06])
+    )
+    assert planner.adjustments == 1
+    after = planner.targets(2.6).T_world_right[1, 3]
+    assert after < before - 0.05  # the next right footstep moved out, towards the error
+    calm = WalkPlanner(load_placo_robot(), GaitParams())
+    calm.start(WalkCommand(0.2), left, right)
+    calm.update(
+        t, {"left": now.T_world_left, "right": now.T_world_right}, dcm_error=np.array([0.0, -0.01])
+    )  # below the threshold: no adjustment
+    assert calm.adjustments == 0
+
+
 def test_planner_alternates_supports_and_advances():
     robot = load_placo_robot()
     planner = WalkPlanner(robot, GaitParams())
@@ -75,8 +98,13 @@ def test_walks_sideways_and_turns():
     assert not turn.fell and turn.turned_rad > 1.0
 
 
-def test_forward_push_while_walking():
-    assert not run_walk(WalkCommand(0.2), duration=6.0, push=Push(30.0, "x", 3.0, 0.2)).fell
+@pytest.mark.parametrize("direction, start", [("x", 3.0), ("-x", 3.5), ("y", 3.25), ("-y", 3.75)])
+def test_push_while_walking(direction, start):
+    """Issue 5: a 30 N, 0.2 s push at the pelvis while walking (forward and sideways).
+    Not every gait phase survives a sideways push: benchmarks/bench_push_phases.py
+    sweeps them."""
+    push = Push(30.0, direction, start, 0.2)
+    assert not run_walk(WalkCommand(0.2), duration=6.0, push=push).fell
 
 
 @pytest.mark.slow

@@ -32,8 +32,8 @@ class GaitParams:
     max_dx: float = 0.15  # G1 limit: forward step [m]
     max_dy: float = 0.08  # G1 limit: lateral step [m]
     max_dtheta: float = 0.3  # G1 limit: turn per step [rad]
-    step_adjust_gain: float = 1.0  # footstep shift per metre of DCM error [-]
-    step_adjust_threshold: float = 0.02  # DCM error that triggers a step adjustment [m]
+    step_adjust_gain: float = 2.0  # footstep shift per metre of DCM error [-]
+    step_adjust_threshold: float = 0.05  # DCM error that triggers a step adjustment [m]
     step_adjust_interval: float = 0.1  # at most one adjustment per this time [s]
 
     def __post_init__(self) -> None:
