@@ -13,32 +13,14 @@ if not os.environ.get("DISPLAY"):
 
 import argparse  # noqa: E402
 import json  # noqa: E402
-import math  # noqa: E402
 import sys  # noqa: E402
 from collections.abc import Sequence  # noqa: E402
 from pathlib import Path  # noqa: E402
-from typing import NoReturn  # noqa: E402
 
+from pcfs.clitools import EXIT_USAGE, UsageParser, json_ready  # noqa: E402
 from pcfs.errors import PcfsError  # noqa: E402
 
 __all__ = ["main"]
-
-EXIT_USAGE = 2
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
-
-
-def _json_ready(value: object) -> object:
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _json_ready(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_json_ready(v) for v in value]
-    return value
 
 
 class _Progress:
@@ -104,7 +86,7 @@ def _cmd_stand(args: argparse.Namespace) -> int:
     if recorder_box:
         out["video"] = str(recorder_box[0].write())
     if args.json:
-        print(json.dumps(_json_ready(out)))
+        print(json.dumps(json_ready(out)))
     else:
         print(
             f"stood {result.sim_time_s:.2f} s: {'FELL' if result.fell else 'did not fall'}"
@@ -174,7 +156,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         np.savez(args.log, **result.log)
         out["log"] = args.log
     if args.json:
-        print(json.dumps(_json_ready(out)))
+        print(json.dumps(json_ready(out)))
     else:
         status = f"FELL at {result.fall_time_s:.2f} s" if result.fell else "did not fall"
         print(
@@ -208,8 +190,8 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``biped`` argument parser."""
-    parser = _Parser(prog="biped", description=__doc__.split("\n")[0])
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    parser = UsageParser(prog="biped", description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=UsageParser)
 
     p = sub.add_parser("stand", help="stand on PCFS feet, optionally pushed")
     p.add_argument("--duration", type=float, default=10.0, help="simulated time [s]")
@@ -239,7 +221,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_walk)
 
     p = sub.add_parser("model", help="robot model files")
-    msub = p.add_subparsers(dest="model_command", required=True, parser_class=_Parser)
+    msub = p.add_subparsers(dest="model_command", required=True, parser_class=UsageParser)
     e = msub.add_parser("export", help="write a self-contained MJCF folder")
     e.add_argument("--out", required=True, help="output folder")
     e.add_argument("--json", action="store_true", help="print one JSON object")

@@ -8,12 +8,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import NoReturn
 
+from pcfs.clitools import EXIT_USAGE, UsageParser, json_ready
 from pcfs.errors import PcfsError
 from pcfs.landing import (
     CONTROLLERS,
@@ -30,30 +29,10 @@ from pcfs.landing import (
 
 __all__ = ["main"]
 
-EXIT_USAGE = 2
-
-
-class _Parser(argparse.ArgumentParser):
-    """An argument parser whose errors are one line and exit code 2."""
-
-    def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
-
-
-def _json_ready(value: object) -> object:
-    """Replace non-finite floats by ``None`` so the output is strict JSON."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _json_ready(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_json_ready(v) for v in value]
-    return value
-
 
 def _emit(result: dict[str, object], as_json: bool, lines: Sequence[str]) -> None:
     if as_json:
-        print(json.dumps(_json_ready(result)))
+        print(json.dumps(json_ready(result)))
     else:
         print("\n".join(lines))
 
@@ -305,8 +284,8 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``pcfs`` argument parser."""
-    parser = _Parser(prog="pcfs", description=__doc__.split("\n")[0])
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    parser = UsageParser(prog="pcfs", description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=UsageParser)
 
     p = sub.add_parser("analyze", help="stability of the PI/PID landing loops over grounds")
     _gain_arguments(p)
