@@ -123,10 +123,10 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     from biped.episodes import run_walk
     from biped.errors import BipedError
     from biped.sim import Push
+    from biped.terrain import make_terrain
     from walking import WalkCommand
 
-    if args.terrain != "flat":
-        raise BipedError(f"unknown terrain {args.terrain!r} (known: flat)")
+    terrain = make_terrain(args.terrain, args.height, seed=args.seed)
     if not args.duration > 0:
         raise BipedError(f"--duration must be > 0, got {args.duration}")
     if args.log and not args.log.endswith(".npz"):
@@ -139,7 +139,14 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     )
     frame, box = _video_callback(args.video)
     progress = _Progress(not args.json, "walking")
-    result = run_walk(command, args.duration, push=push, frame_callback=frame, progress=progress)
+    result = run_walk(
+        command,
+        args.duration,
+        terrain=terrain,
+        push=push,
+        frame_callback=frame,
+        progress=progress,
+    )
     progress.close()
     out = {
         "terrain": args.terrain,
@@ -205,7 +212,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_stand)
 
     p = sub.add_parser("walk", help="walk on PCFS feet")
-    p.add_argument("--terrain", default="flat", help="flat (more terrains come next)")
+    p.add_argument(
+        "--terrain",
+        default="flat",
+        help="flat, step-up, step-down, stairs or random-steps (unknown to the "
+        "controller; the landing phase comes with the next issue)",
+    )
+    p.add_argument(
+        "--height",
+        type=float,
+        default=0.04,
+        help="step height, or largest foothold difference for random-steps [m]",
+    )
     p.add_argument("--duration", type=float, default=30.0, help="simulated time [s]")
     p.add_argument("--vx", type=float, default=0.2, help="forward speed [m/s]")
     p.add_argument("--vy", type=float, default=0.0, help="leftward speed [m/s]")

@@ -10,7 +10,7 @@ import numpy as np
 
 from biped.balance import BalanceGains, StandingBalance
 from biped.estimation import StateEstimator
-from biped.model import BipedModelParams
+from biped.model import BipedModelParams, compile_scene
 from biped.sim import BipedSim, Push
 from pcfs.errors import check_non_negative, check_positive
 
@@ -190,6 +190,7 @@ def _yaw(quat: np.ndarray) -> float:
 def run_walk(
     command=None,
     duration: float = 30.0,
+    terrain=None,
     push: Push | None = None,
     gait=None,
     stabilizer=None,
@@ -205,6 +206,8 @@ def run_walk(
     Args:
         command: :class:`walking.WalkCommand` (default 0.2 m/s forward).
         duration: Simulated time [s].
+        terrain: A :class:`biped.terrain.Terrain` built into the scene (default: flat);
+            the controller is not told about it.
         push: A push on the pelvis, or None.
         gait: :class:`walking.GaitParams`.
         stabilizer: :class:`walking.DcmStabilizer`.
@@ -222,7 +225,8 @@ def run_walk(
     gait = GaitParams() if gait is None else gait
     stabilizer = DcmStabilizer() if stabilizer is None else stabilizer
     check_positive("duration [s]", duration)
-    sim = BipedSim(params)
+    model = None if terrain is None else compile_scene(params, terrain)
+    sim = BipedSim(params, model)
     if push is not None:
         sim.pushes.append(push)
     n_sub = max(1, int(round(control_dt / params.timestep)))

@@ -231,15 +231,23 @@ def _add_floor(spec: mujoco.MjSpec, params: BipedModelParams) -> None:
     )
 
 
-def scene_spec(params: BipedModelParams = BipedModelParams()) -> mujoco.MjSpec:
-    """Robot, flat floor and light, with the ``stand`` keyframe."""
+def scene_spec(params: BipedModelParams = BipedModelParams(), terrain=None) -> mujoco.MjSpec:
+    """Robot, floor, light and an optional :class:`biped.terrain.Terrain`.
+
+    The ``stand`` keyframe puts the robot on the ground under the start (a step-down
+    course starts on its platform).
+    """
     spec = robot_spec(params)
     _add_floor(spec, params)
-    _add_stand_key(spec, params)
+    start_height = 0.0
+    if terrain is not None:
+        terrain.add_to(spec)
+        start_height = terrain.height_at(0.0)
+    _add_stand_key(spec, params, start_height)
     return spec
 
 
-def _add_stand_key(spec: mujoco.MjSpec, params: BipedModelParams) -> None:
+def _add_stand_key(spec: mujoco.MjSpec, params: BipedModelParams, ground: float = 0.0) -> None:
     model = spec.compile()
     data = mujoco.MjData(model)
     qpos = model.qpos0.copy()
@@ -256,14 +264,14 @@ def _add_stand_key(spec: mujoco.MjSpec, params: BipedModelParams) -> None:
     lowest = min(
         data.site_xpos[model.site(f"{side}_toe_{toe}").id, 2] for side in FOOT_SIDES for toe in TOES
     )
-    qpos[2] -= lowest + squeeze  # contact sites sit `squeeze` below the toes' rest
+    qpos[2] -= lowest + squeeze - ground  # contact sites sit `squeeze` below the toes' rest
     ctrl = np.array([stand_posture(params)[model.actuator(i).name] for i in range(model.nu)])
     spec.add_key(name="stand", qpos=qpos.tolist(), ctrl=ctrl.tolist())
 
 
-def compile_scene(params: BipedModelParams = BipedModelParams()) -> mujoco.MjModel:
-    """The compiled scene (robot on a flat floor)."""
-    return scene_spec(params).compile()
+def compile_scene(params: BipedModelParams = BipedModelParams(), terrain=None) -> mujoco.MjModel:
+    """The compiled scene (robot on the floor, with ``terrain`` if given)."""
+    return scene_spec(params, terrain).compile()
 
 
 def export_model(out: Path, params: BipedModelParams = BipedModelParams()) -> list[Path]:

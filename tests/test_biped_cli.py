@@ -85,6 +85,7 @@ def test_walk_json_and_log(tmp_path, capsys):
     [
         (["walk", "--vx", "2"], "2.0"),
         (["walk", "--terrain", "moon"], "moon"),
+        (["walk", "--terrain", "step-up", "--height", "-0.02"], "-0.02"),
         (["walk", "--duration", "0"], "0"),
         (["walk", "--log", "out.csv"], "out.csv"),
     ],
