@@ -1,1 +1,12 @@
-"""biped package."""
+"""The Unitree G1 on PCFS feet: models, sensing, estimation, balance, episodes, CLI.
+
+Modules (imported on demand; each pulls in MuJoCo and/or placo):
+
+* :mod:`biped.g1` — the URDF with PCFS toes and placo's frames;
+* :mod:`biped.model` — the MuJoCo robot and scenes; :mod:`biped.terrain` — terrains;
+* :mod:`biped.kinematics` — the placo view; :mod:`biped.wbc` — whole-body IK;
+* :mod:`biped.sensing` — the sensing boundary; :mod:`biped.estimation` — the estimator;
+* :mod:`biped.balance` — standing balance; :mod:`biped.sim`, :mod:`biped.truth`,
+  :mod:`biped.episodes` — the simulation loop, ground truth and episodes;
+* :mod:`biped.cli` — the ``biped`` command line.
+"""
