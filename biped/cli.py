@@ -56,22 +56,13 @@ def _cmd_stand(args: argparse.Namespace) -> int:
     push = None
     if args.push:
         push = Push(args.push, args.push_direction, args.push_time, args.push_duration)
-    recorder_box = []
-
-    def frame(sim) -> None:
-        if args.video:
-            if not recorder_box:
-                from biped.video import VideoRecorder
-
-                recorder_box.append(VideoRecorder(sim.model, Path(args.video)))
-            recorder_box[0](sim.data)
-
+    frame, box = _video_callback(args.video)
     progress = _Progress(not args.json, "standing")
     result = run_stand(
         duration=args.duration,
         push=push,
         gains=BalanceGains(enabled=not args.no_balance),
-        frame_callback=frame if args.video else None,
+        frame_callback=frame,
         progress=progress,
     )
     progress.close()
@@ -83,8 +74,8 @@ def _cmd_stand(args: argparse.Namespace) -> int:
         "balance": not args.no_balance,
         **result.metrics(),
     }
-    if recorder_box:
-        out["video"] = str(recorder_box[0].write())
+    if box:
+        out["video"] = str(box[0].write())
     if args.json:
         print(json.dumps(json_ready(out)))
     else:
@@ -150,6 +141,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     progress.close()
     out = {
         "terrain": args.terrain,
+        "height_m": args.height,
         "vx": args.vx,
         "vy": args.vy,
         "yaw_rate": args.yaw_rate,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -17,8 +17,26 @@ from pcfs.errors import check_non_negative, check_positive
 __all__ = ["StandResult", "WalkResult", "run_stand", "run_walk"]
 
 
+class _Figures:
+    """The figures of an episode: its dataclass fields (but the log) and the RTF."""
+
+    sim_time_s: float
+    wall_time_s: float
+
+    @property
+    def rtf(self) -> float:
+        """Real-time factor: simulated over wall-clock time."""
+        return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else float("inf")
+
+    def metrics(self) -> dict[str, object]:
+        """JSON-ready figures (the keys of ``biped stand|walk --json``)."""
+        out = {f.name: getattr(self, f.name) for f in fields(self) if f.name != "log"}
+        out["rtf"] = self.rtf
+        return out
+
+
 @dataclass
-class StandResult:
+class StandResult(_Figures):
     """Figures of a standing episode (SI units)."""
 
     fell: bool
@@ -32,27 +50,6 @@ class StandResult:
     wall_time_s: float
     diverged: bool
     log: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
-
-    @property
-    def rtf(self) -> float:
-        """Real-time factor: simulated over wall-clock time."""
-        return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else float("inf")
-
-    def metrics(self) -> dict[str, object]:
-        """JSON-ready figures (the keys of ``biped stand --json``)."""
-        return {
-            "fell": self.fell,
-            "fall_time_s": self.fall_time_s,
-            "max_tilt_deg": self.max_tilt_deg,
-            "zmp_error_rms_m": self.zmp_error_rms_m,
-            "zmp_error_max_m": self.zmp_error_max_m,
-            "base_position_error_m": self.base_position_error_m,
-            "base_position_error_max_m": self.base_position_error_max_m,
-            "sim_time_s": self.sim_time_s,
-            "wall_time_s": self.wall_time_s,
-            "rtf": self.rtf,
-            "diverged": self.diverged,
-        }
 
 
 def run_stand(
@@ -143,7 +140,7 @@ def run_stand(
 
 
 @dataclass
-class WalkResult:
+class WalkResult(_Figures):
     """Figures of a walking episode (SI units)."""
 
     fell: bool
@@ -158,28 +155,6 @@ class WalkResult:
     turned_rad: float  # total yaw turned (unwrapped) [rad]
     diverged: bool
     log: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
-
-    @property
-    def rtf(self) -> float:
-        """Real-time factor."""
-        return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else float("inf")
-
-    def metrics(self) -> dict[str, object]:
-        """JSON-ready figures (the keys of ``biped walk --json``)."""
-        return {
-            "fell": self.fell,
-            "fall_time_s": self.fall_time_s,
-            "distance_m": self.distance_m,
-            "steps": self.steps,
-            "sim_time_s": self.sim_time_s,
-            "wall_time_s": self.wall_time_s,
-            "rtf": self.rtf,
-            "zmp_error_rms_m": self.zmp_error_rms_m,
-            "max_tilt_deg": self.max_tilt_deg,
-            "base_position_error_m": self.base_position_error_m,
-            "turned_rad": self.turned_rad,
-            "diverged": self.diverged,
-        }
 
 
 def _yaw(quat: np.ndarray) -> float:

@@ -121,18 +121,45 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_land(args: argparse.Namespace) -> int:
-    foot = _foot(args)
-    ground = GroundParams(args.ground_stiffness, args.ground_damping)
-    scenario = LandingScenario(
+#: Rows of the human summary of a landing: key, unit, scale from SI.
+_LANDING_ROWS = (
+    ("touchdown_time_s", "s", 1.0),
+    ("peak_force_N", "N", 1.0),
+    ("force_10ms_after_touchdown_N", "N", 1.0),
+    ("final_position_error_m", "mm", 1e3),
+    ("final_force_error_N", "N", 1.0),
+    ("settling_time_s", "s", 1.0),
+)
+
+
+def _metric_lines(
+    result: dict[str, object], rows: Sequence[tuple[str, str, float]], width: int
+) -> list[str]:
+    """One ``key value unit`` line per row (``-`` for a missing value)."""
+    lines = []
+    for key, unit, scale in rows:
+        value = result[key]
+        lines.append(f"{key:{width}s} " + ("-" if value is None else f"{scale * value:.4g} {unit}"))
+    return lines
+
+
+def _scenario(args: argparse.Namespace, **extra: float) -> LandingScenario:
+    """The landing scenario of the ``land`` and ``drop`` options."""
+    return LandingScenario(
         h=args.h,
         period=args.period,
-        filter_cutoff=args.cutoff,
         delay_periods=args.delay,
         noise_std=args.noise,
         seed=args.seed,
         duration=args.duration,
+        **extra,
     )
+
+
+def _cmd_land(args: argparse.Namespace) -> int:
+    foot = _foot(args)
+    ground = GroundParams(args.ground_stiffness, args.ground_damping)
+    scenario = _scenario(args, filter_cutoff=args.cutoff)
     controller = make_controller(args.controller, _gains(args), args.period)
     batch = simulate_landings(
         controller, scenario, foot, ground.stiffness, ground.damping, record=bool(args.plot)
@@ -144,20 +171,11 @@ def _cmd_land(args: argparse.Namespace) -> int:
         **batch.metrics(),
     }
 
-    def fmt(key: str, unit: str, scale: float = 1.0) -> str:
-        value = result[key]
-        return f"{key:32s} " + ("-" if value is None else f"{scale * value:.4g} {unit}")
-
     lines = [
         f"{args.controller} landing, h = {100 * args.h:+g} cm, "
         f"ground K_g = {ground.stiffness:g} N/m,"
         f" C_g = {ground.damping:g} N s/m",
-        fmt("touchdown_time_s", "s"),
-        fmt("peak_force_N", "N"),
-        fmt("force_10ms_after_touchdown_N", "N"),
-        fmt("final_position_error_m", "mm", 1e3),
-        fmt("final_force_error_N", "N"),
-        fmt("settling_time_s", "s"),
+        *_metric_lines(result, _LANDING_ROWS, 32),
         f"{'stable':32s} {result['stable']}",
     ]
     if args.plot:
@@ -185,14 +203,7 @@ def _cmd_drop(args: argparse.Namespace) -> int:
         tilt_deg=args.tilt_deg,
         step_height=args.step_height,
     )
-    scenario = LandingScenario(
-        h=args.h,
-        period=args.period,
-        delay_periods=args.delay,
-        noise_std=args.noise,
-        seed=args.seed,
-        duration=args.duration,
-    )
+    scenario = _scenario(args)
     controller = make_controller(args.controller, _gains(args), args.period)
     result = run_drop(controller, scenario, args.foot, params, rig, record=bool(args.plot))
     out: dict[str, object] = {
@@ -204,20 +215,10 @@ def _cmd_drop(args: argparse.Namespace) -> int:
         **result.metrics(),
     }
 
-    def fmt(key: str, unit: str, scale: float = 1.0) -> str:
-        value = out[key]
-        return f"{key:34s} " + ("-" if value is None else f"{scale * value:.4g} {unit}")
-
     lines = [
         f"{args.foot} foot, {args.controller} landing, h = {100 * args.h:+g} cm, "
         f"tilt {args.tilt_deg:g} deg, step {1e3 * args.step_height:g} mm",
-        fmt("touchdown_time_s", "s"),
-        fmt("peak_force_N", "N"),
-        fmt("force_10ms_after_touchdown_N", "N"),
-        fmt("final_position_error_m", "mm", 1e3),
-        fmt("final_force_error_N", "N"),
-        fmt("settling_time_s", "s"),
-        fmt("zmp_error_rms_m", "mm", 1e3),
+        *_metric_lines(out, (*_LANDING_ROWS, ("zmp_error_rms_m", "mm", 1e3)), 34),
         f"{'all_contacts_loaded':34s} {out['all_contacts_loaded']}",
         f"{'bounced_off':34s} {out['bounced_off']}",
         f"{'stable':34s} {out['stable']}",
