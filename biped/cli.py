@@ -1,4 +1,4 @@
-"""The ``biped`` command line: ``stand``, ``walk`` and ``model export``.
+"""The ``biped`` command line: ``stand``, ``walk``, ``stress`` and ``model export``.
 
 Every command prints a human summary, or with ``--json`` one JSON object on stdout.
 A user mistake prints one line on stderr and exits 2.
@@ -109,15 +109,32 @@ def _video_callback(path: str | None):
 
 
 def _cmd_walk(args: argparse.Namespace) -> int:
+    import math
+
     import numpy as np
 
     from biped.episodes import run_walk
     from biped.errors import BipedError
+    from biped.model import FEET
     from biped.sim import Push
     from biped.terrain import make_terrain
     from walking import WalkCommand
+    from walking.landing import LandingParams
 
-    terrain = make_terrain(args.terrain, args.height, seed=args.seed)
+    if not 0.0 < args.angle < 30.0:
+        raise BipedError(f"--angle must be in (0, 30) deg, got {args.angle}")
+    terrain = make_terrain(
+        args.terrain,
+        args.height,
+        seed=args.seed,
+        angle=math.radians(args.angle),
+        stiffness=args.stiffness,
+    )
+    landing = LandingParams(mode=args.landing)
+    if args.feet not in FEET:
+        raise BipedError(f"--feet must be one of {', '.join(FEET)}, got {args.feet!r}")
+    if not args.noise >= 0:
+        raise BipedError(f"--noise must be >= 0, got {args.noise}")
     if not args.duration > 0:
         raise BipedError(f"--duration must be > 0, got {args.duration}")
     if args.log and not args.log.endswith(".npz"):
@@ -137,11 +154,18 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         push=push,
         frame_callback=frame,
         progress=progress,
+        landing=landing,
+        feet=args.feet,
+        noise=args.noise,
+        seed=args.seed,
     )
     progress.close()
     out = {
         "terrain": args.terrain,
         "height_m": args.height,
+        "slope_deg": args.angle if args.terrain == "slope" else None,
+        "soft_stiffness_N_per_m": args.stiffness if args.terrain == "soft" else None,
+        "noise": args.noise,
         "vx": args.vx,
         "vy": args.vy,
         "yaw_rate": args.yaw_rate,
@@ -167,6 +191,18 @@ def _cmd_walk(args: argparse.Namespace) -> int:
                 f"spring ZMP vs MuJoCo CoP (single support): RMS "
                 f"{1e3 * result.zmp_error_rms_m:.2f} mm"
             )
+        if args.terrain != "flat":
+            print(f"course {'CROSSED' if result.crossed else 'not crossed'}")
+        peak = result.peak_impact_N
+        err = result.max_landing_height_error_m
+        conv = result.mean_force_convergence_s
+        print(
+            f"landing {result.landing} on {result.feet} feet: {result.landings} landings, "
+            f"peak impact {'-' if peak is None else f'{peak:.0f} N'}, worst felt height "
+            f"{'-' if err is None else f'{1e3 * err:.1f} mm'} from the truth, force "
+            f"convergence {'-' if conv is None else f'{1e3 * conv:.0f} ms'} on average, "
+            f"plan waited {result.waited_s:.2f} s"
+        )
         print(f"max tilt {result.max_tilt_deg:.1f} deg, real-time factor {result.rtf:.1f}")
         for key in ("video", "log"):
             if key in out:
@@ -207,20 +243,37 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--terrain",
         default="flat",
-        help="flat, step-up, step-down, stairs or random-steps (unknown to the "
-        "controller; the landing phase comes with the next issue)",
+        help="flat, step-up, step-down, stairs, random-steps, slope or soft (built into "
+        "the scene 1 m ahead, unknown to the controller)",
     )
     p.add_argument(
         "--height",
         type=float,
         default=0.04,
-        help="step height, or largest foothold difference for random-steps [m]",
+        help="step height; largest foothold difference (random-steps); rise (slope); "
+        "soft plates above their platform (soft) [m]",
     )
-    p.add_argument("--duration", type=float, default=30.0, help="simulated time [s]")
+    p.add_argument("--angle", type=float, default=10.0, help="slope angle [deg]")
+    p.add_argument("--stiffness", type=float, default=2.0e4, help="soft ground K_g per plate [N/m]")
+    p.add_argument(
+        "--landing",
+        default="pi",
+        help="pi (the paper's PI force control), pid, compliance, or off (flat-ground walk)",
+    )
+    p.add_argument("--feet", default="pcfs", help="pcfs (spring toes) or rigid")
+    p.add_argument(
+        "--noise", type=float, default=0.0, help="sensor noise scale (0: exact, 1: nominal)"
+    )
+    p.add_argument(
+        "--duration",
+        type=float,
+        default=30.0,
+        help="simulated time [s]; a terrain walk ends once its course is crossed",
+    )
     p.add_argument("--vx", type=float, default=0.2, help="forward speed [m/s]")
     p.add_argument("--vy", type=float, default=0.0, help="leftward speed [m/s]")
     p.add_argument("--yaw-rate", type=float, default=0.0, help="turn rate [rad/s]")
-    p.add_argument("--seed", type=int, default=0, help="seed (flat ground: no randomness)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the terrain and sensor noise")
     p.add_argument("--push", type=float, default=0.0, help="push on the pelvis [N]")
     p.add_argument("--push-direction", default="y", help="x, -x, y or -y")
     p.add_argument("--push-duration", type=float, default=0.2, help="[s]")
@@ -236,6 +289,10 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--out", required=True, help="output folder")
     e.add_argument("--json", action="store_true", help="print one JSON object")
     e.set_defaults(func=_cmd_export)
+
+    from biped.stress import add_stress_parser
+
+    add_stress_parser(sub)
     return parser
 
 

@@ -14,7 +14,12 @@ from biped.model import BipedModelParams, compile_scene
 from biped.sim import BipedSim, Push
 from pcfs.errors import check_non_negative, check_positive
 
-__all__ = ["StandResult", "WalkResult", "run_stand", "run_walk"]
+__all__ = ["IMPACT_WINDOW", "StandResult", "WalkResult", "run_course", "run_stand", "run_walk"]
+
+#: The impact of a touchdown: the largest ground force in this window after it [s].
+IMPACT_WINDOW = 0.05
+#: A touchdown ends a flight of at least this long [s] (shorter: a toe chattering).
+MIN_FLIGHT = 0.1
 
 
 class _Figures:
@@ -30,7 +35,11 @@ class _Figures:
 
     def metrics(self) -> dict[str, object]:
         """JSON-ready figures (the keys of ``biped stand|walk --json``)."""
-        out = {f.name: getattr(self, f.name) for f in fields(self) if f.name != "log"}
+        out = {
+            f.name: getattr(self, f.name)
+            for f in fields(self)
+            if f.name not in ("log", "landing_log")
+        }
         out["rtf"] = self.rtf
         return out
 
@@ -154,7 +163,16 @@ class WalkResult(_Figures):
     base_position_error_m: float  # RMS
     turned_rad: float  # total yaw turned (unwrapped) [rad]
     diverged: bool
+    crossed: bool  # past the terrain's goal (flat: walked the whole time) without falling
+    landing: str  # landing mode
+    feet: str  # pcfs or rigid
+    landings: int  # touchdowns of a swing foot (from MuJoCo's contacts)
+    peak_impact_N: float | None  # max ground force within IMPACT_WINDOW of a touchdown
+    max_landing_height_error_m: float | None  # felt against true ground, worst landing
+    mean_force_convergence_s: float | None  # touchdown to |F - F_r| < tolerance, mean
+    waited_s: float  # total time the plan waited for landings
     log: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+    landing_log: list[dict[str, object]] = field(default_factory=list, repr=False)
 
 
 def _yaw(quat: np.ndarray) -> float:
@@ -169,12 +187,17 @@ def run_walk(
     push: Push | None = None,
     gait=None,
     stabilizer=None,
-    params: BipedModelParams = BipedModelParams(),
+    params: BipedModelParams | None = None,
     control_dt: float = 0.005,
     stand_time: float = 0.3,
     frame_callback: Callable[[BipedSim], None] | None = None,
     progress: Callable[[float], None] | None = None,
     timings: dict[str, float] | None = None,
+    landing="pi",
+    feet: str = "pcfs",
+    noise: float = 0.0,
+    seed: int = 0,
+    stop_at_goal: bool = True,
 ) -> WalkResult:
     """Stand ``stand_time`` seconds, then walk on ``command`` until ``duration``.
 
@@ -186,22 +209,33 @@ def run_walk(
         push: A push on the pelvis, or None.
         gait: :class:`walking.GaitParams`.
         stabilizer: :class:`walking.DcmStabilizer`.
-        params: Model parameters.
+        params: Model parameters (default: those of ``feet``).
         control_dt: Control period [s].
         stand_time: Standing before the first step [s].
         frame_callback: Called every control step.
         progress: Called with the fraction done.
         timings: If given, filled with the wall time per stage [s] (physics, estimation,
             planning, stabilizer_and_ik, scoring).
+        landing: Landing mode (``pi``, ``pid``, ``compliance``, ``off``) or a
+            :class:`walking.landing.LandingParams`.
+        feet: ``pcfs`` or ``rigid`` (:meth:`BipedModelParams.for_feet`).
+        noise: Sensor noise scale (0: exact sensors; 1: :class:`biped.sensing.SensorNoise`).
+        seed: Seed of the sensor noise.
+        stop_at_goal: End the episode once the base is past the terrain's goal.
     """
+    from biped.sensing import SensorNoise
     from walking import DcmStabilizer, GaitParams, WalkCommand, WalkingController
+    from walking.landing import LandingParams
 
     command = WalkCommand() if command is None else command
     gait = GaitParams() if gait is None else gait
     stabilizer = DcmStabilizer() if stabilizer is None else stabilizer
+    landing = LandingParams(mode=landing) if isinstance(landing, str) else landing
+    params = BipedModelParams.for_feet(feet) if params is None else params
     check_positive("duration [s]", duration)
+    check_non_negative("sensor noise scale", noise)
     model = None if terrain is None else compile_scene(params, terrain)
-    sim = BipedSim(params, model)
+    sim = BipedSim(params, model, SensorNoise(scale=noise) if noise > 0 else None, seed)
     if push is not None:
         sim.pushes.append(push)
     n_sub = max(1, int(round(control_dt / params.timestep)))
@@ -211,7 +245,10 @@ def run_walk(
     estimate = estimator.reset(snapshot, sim.truth.base_position(sim.data))
     stand = StandingBalance(params, BalanceGains(), dt)
     targets = stand.start(snapshot, estimate)
-    walker = WalkingController(params, gait, stabilizer, dt)
+    walker = WalkingController(params, gait, stabilizer, dt, landing)
+    goal_x = None if terrain is None else terrain.goal_x
+    crossed = False
+    impacts = _ImpactMonitor()
     start_xy = sim.truth.base_position(sim.data)[:2].copy()
     n_steps = int(round(duration / dt))
     zmp_err, base_err, tilts = [], [], []
@@ -251,6 +288,7 @@ def run_walk(
             walking = True
         elif walking:
             targets = walker.step(snapshot, estimate)
+            sim.set_servo_scale(walker.servo_scale)
         else:
             targets = stand.step(estimate)
         if frame_callback is not None:
@@ -276,6 +314,12 @@ def run_walk(
                 relative_est = estimate.zmp[:2] - estimate.p_world_base[:2]
                 relative_true = cop[:2] - base[:2]
                 zmp_err.append(float(np.linalg.norm(relative_est - relative_true)))
+        impacts.update(
+            t,
+            sim.truth.foot_contacts(sim.data),
+            walker.landings,
+            sim.truth.toe_contact_heights(sim.data),
+        )
         if sim.diverged():
             diverged, fell, fall_time = True, True, t
             break
@@ -283,6 +327,10 @@ def run_walk(
             fell, fall_time = True, t
             break
         stage["scoring"] += time.perf_counter() - t3
+        if goal_x is not None and base[0] >= goal_x:
+            crossed = True
+            if stop_at_goal:
+                break
         if progress is not None and k % 100 == 0:
             progress(k / n_steps)
     wall = time.perf_counter() - wall
@@ -290,6 +338,9 @@ def run_walk(
         timings.update(stage)
         timings.update(walker.timings)
     zmp, base = np.array(zmp_err), np.array(base_err)
+    if goal_x is None:
+        crossed = not fell
+    scored = impacts.finish(walker.landings)
     return WalkResult(
         fell=fell,
         fall_time_s=fall_time,
@@ -302,5 +353,137 @@ def run_walk(
         base_position_error_m=float(np.sqrt(np.mean(base**2))),
         turned_rad=float(yaw),
         diverged=diverged,
+        crossed=bool(crossed and not fell),
+        landing=landing.mode,
+        feet=feet,
+        landings=scored["landings"],
+        peak_impact_N=scored["peak_impact_N"],
+        max_landing_height_error_m=scored["max_landing_height_error_m"],
+        mean_force_convergence_s=scored["mean_force_convergence_s"],
+        waited_s=float(sum(r.waited for r in walker.landings)),
         log=log,
+        landing_log=scored["rows"],
+    )
+
+
+class _ImpactMonitor:
+    """Scores the landings against MuJoCo: impact peaks, true ground under the felt one."""
+
+    def __init__(self) -> None:
+        self._loaded = {"left": True, "right": True}  # both feet start on the ground
+        self._lift = {"left": 0.0, "right": 0.0}  # last lift-off [s]
+        self._touchdowns: dict[str, list[list[float]]] = {"left": [], "right": []}
+        self._true_height: dict[int, float | None] = {}
+        self._toe_error: dict[int, float | None] = {}
+
+    def update(self, t: float, contacts: dict, landings: list, toe_heights=None) -> None:
+        for side, (force, _) in contacts.items():
+            # A touchdown ends a swing: at least MIN_FLIGHT in the air (not a toe chattering).
+            if not self._loaded[side] and force > 2.0 and t - self._lift[side] >= MIN_FLIGHT:
+                self._touchdowns[side].append([t, force])  # [time, peak]
+            elif self._touchdowns[side] and t - self._touchdowns[side][-1][0] <= IMPACT_WINDOW:
+                self._touchdowns[side][-1][1] = max(self._touchdowns[side][-1][1], force)
+            loaded = force > 2.0
+            if self._loaded[side] and not loaded:
+                self._lift[side] = t
+            self._loaded[side] = loaded
+        for i, rec in enumerate(landings):
+            if rec.felt_height is not None and i not in self._true_height:
+                self._true_height[i] = contacts[rec.side][1]
+                if toe_heights is not None and rec.felt_toes is not None:
+                    both = np.isfinite(toe_heights[rec.side]) & np.isfinite(rec.felt_toes)
+                    errors = rec.felt_toes[both] - toe_heights[rec.side][both]
+                    self._toe_error[i] = float(np.max(np.abs(errors))) if both.any() else None
+
+    def finish(self, landings: list) -> dict[str, object]:
+        rows, errors, convergence = [], [], []
+        # Every true touchdown of a swing foot is a landing, whether or not the landing
+        # phase saw it (without force control a foot may touch down after the plan's
+        # double support).
+        touchdowns = [(t, p) for side in self._touchdowns.values() for t, p in side]
+        peaks = [p for _, p in touchdowns]
+        for i, rec in enumerate(landings):
+            if rec.touchdown_time is None and rec.felt_height is None:
+                continue
+            # The true touchdown of this landing: the first after the landing started.
+            peak, t_true = None, None
+            for t, p in self._touchdowns[rec.side]:
+                if t >= rec.start_time - 1e-9:
+                    peak, t_true = p, t
+                    break
+            true_h = self._true_height.get(i)
+            # The felt ground against the true one, toe by toe (a foot on an edge feels two
+            # heights): the worst toe that is both felt and touching.
+            err = self._toe_error.get(i)
+            if err is not None:
+                errors.append(err)
+            if rec.convergence_time is not None:
+                convergence.append(rec.convergence_time)
+            rows.append(
+                {
+                    "side": rec.side,
+                    "start_time_s": rec.start_time,
+                    "touchdown_time_s": rec.touchdown_time,
+                    "true_touchdown_time_s": t_true,
+                    "converged_time_s": rec.converged_time,
+                    "waited_s": rec.waited,
+                    "predicted_height_m": rec.predicted_height,
+                    "felt_height_m": rec.felt_height,
+                    "true_height_m": true_h,
+                    "height_error_m": err,  # worst felt toe against its true contact
+                    "felt_toes_m": None if rec.felt_toes is None else rec.felt_toes.tolist(),
+                    "peak_impact_N": peak,
+                    "x_m": None if rec.p_world_foot is None else float(rec.p_world_foot[0]),
+                    "trace": rec.trace,
+                }
+            )
+        return {
+            "rows": rows,
+            "landings": len(touchdowns),
+            "peak_impact_N": max(peaks) if peaks else None,
+            "max_landing_height_error_m": max(errors) if errors else None,
+            "mean_force_convergence_s": float(np.mean(convergence)) if convergence else None,
+        }
+
+
+def run_course(
+    terrain: str,
+    height: float,
+    seed: int = 0,
+    landing: str = "pi",
+    feet: str = "pcfs",
+    noise: float = 0.0,
+    duration: float | None = None,
+    vx: float = 0.2,
+    **kwargs,
+) -> WalkResult:
+    """Walk a named terrain course at ``vx`` until its goal (the episode of ``biped stress``).
+
+    Args:
+        terrain: A name of :data:`biped.terrain.TERRAINS`.
+        height: Its ``--height`` [m].
+        seed: Seed of the terrain and of the sensor noise.
+        landing: Landing mode.
+        feet: ``pcfs`` or ``rigid``.
+        noise: Sensor noise scale.
+        duration: Time limit [s]; default: long enough to reach the goal at 60 % of ``vx``.
+        vx: Forward speed command [m/s].
+        **kwargs: Passed on to :func:`run_walk`.
+    """
+    from biped.terrain import make_terrain
+    from walking import WalkCommand
+
+    course = make_terrain(terrain, height=height, seed=seed)
+    if duration is None:
+        goal = course.goal_x if course.goal_x is not None else 3.0
+        duration = 1.0 + goal / (0.6 * vx)
+    return run_walk(
+        command=WalkCommand(vx=vx),
+        duration=duration,
+        terrain=course,
+        landing=landing,
+        feet=feet,
+        noise=noise,
+        seed=seed,
+        **kwargs,
     )

@@ -1,10 +1,13 @@
 """State estimation from the sensing snapshot: base pose, CoM, ZMP from the springs.
 
 * Orientation: the IMU's.
-* Position: leg kinematics from the loaded feet. A foot that carries load is taken as not
-  moving; its contact points' world position (its *anchor*) is fixed when it becomes
-  loaded, and the base follows as ``anchor - (contacts relative to the base)``, the toes'
-  measured compression included. Both feet loaded: a load-weighted mean.
+* Position: leg kinematics from the loaded toes. A toe that carries load is taken as not
+  moving; its contact point's world position (its *anchor*) is fixed when it becomes
+  loaded (above ``toe_load_on``) and kept until its load falls below ``toe_load_off``
+  (hysteresis: a foot that unloads for an instant, e.g. when the robot lowers itself, keeps
+  its anchors). The base follows as ``anchor - (contact relative to the base)``, the toes'
+  measured compression included, load-weighted over the anchored toes. Per toe rather than
+  per foot, so that a foot rolling onto its front toes does not drag the estimate.
 * CoM: placo's, at the estimated state; its velocity by a filtered finite difference.
 * ZMP: :mod:`pcfs.zmp` over the eight toes, their loads from the spring displacements.
 """
@@ -62,8 +65,10 @@ class StateEstimator:
     Args:
         foot: The PCFS foot parameters (toe stiffness, damping, mass).
         dt: Update period [s].
-        min_load: Load above which a foot counts as on the ground [N].
+        min_load: Load above which a foot counts as on the ground (ZMP) [N].
         com_velocity_cutoff: Filter of the CoM velocity [rad/s].
+        toe_load_on: Load that anchors a toe [N].
+        toe_load_off: Load below which a toe loses its anchor [N].
     """
 
     def __init__(
@@ -72,13 +77,16 @@ class StateEstimator:
         dt: float = 0.001,
         min_load: float = 30.0,
         com_velocity_cutoff: float = 60.0,
+        toe_load_on: float = 15.0,
+        toe_load_off: float = 6.0,
     ) -> None:
         self.foot = foot
         self.dt = dt
         self.min_load = min_load
+        self.toe_load_on, self.toe_load_off = toe_load_on, toe_load_off
         self.robot = load_placo_robot(foot)
         self._velocity = LowPassFilter(com_velocity_cutoff, dt, np.zeros(3))
-        self._anchors: dict[str, NDArray | None] = {side: None for side in FOOT_SIDES}
+        self._anchors: dict[str, NDArray] = self._no_anchors()
         self._p_base = np.zeros(3)
         self._last_com: NDArray | None = None
         self.estimate: RobotEstimate | None = None
@@ -86,13 +94,17 @@ class StateEstimator:
     def reset(self, snapshot: Snapshot, p_world_base: NDArray) -> RobotEstimate:
         """Start from a known base position (the odometry origin) [m]."""
         self._p_base = np.asarray(p_world_base, dtype=float).copy()
-        self._anchors = {side: None for side in FOOT_SIDES}
+        self._anchors = self._no_anchors()
         self._last_com = None
         self._velocity.output = np.zeros(3)
         return self.update(snapshot)
 
+    @staticmethod
+    def _no_anchors() -> dict[str, NDArray]:
+        return {side: np.full((len(TOES), 3), np.nan) for side in FOOT_SIDES}
+
     def _relative_contacts(self, snapshot: Snapshot) -> dict[str, NDArray]:
-        """Contact points relative to the base origin, world axes, compression included.
+        """Toe sphere centres relative to the base origin, world axes, compression included.
 
         Also keeps the feet frames relative to the base (``self._relative_feet``).
         """
@@ -103,7 +115,11 @@ class StateEstimator:
             points = []
             for j, toe in enumerate(TOES):
                 frame = placo_frame(self.robot, f"{side}_toe_{toe}")
-                points.append(frame[:3, 3] - frame[:3, 2] * snapshot.toe_displacements[i, j])
+                # A compressed toe (d > 0) has slid up the foot by d from its rest frame; the
+                # point kept is the centre of its contact sphere, whose height over the
+                # ground does not change as the foot tilts and the sphere rolls.
+                d = snapshot.toe_displacements[i, j] + self.foot.toe_radius
+                points.append(frame[:3, 3] + frame[:3, 2] * d)
             out[side] = np.array(points)
         return out
 
@@ -121,17 +137,19 @@ class StateEstimator:
             )
             for i, side in enumerate(FOOT_SIDES)
         }
-        total = {side: float(loads[side].sum()) for side in FOOT_SIDES}
         candidates, weights = [], []
         for side in FOOT_SIDES:
-            mean = relative[side].mean(axis=0)
-            if total[side] >= self.min_load:
-                if self._anchors[side] is None:
-                    self._anchors[side] = self._p_base + mean
-                candidates.append(self._anchors[side] - mean)
-                weights.append(total[side])
-            else:
-                self._anchors[side] = None
+            anchors = self._anchors[side]
+            for j in range(len(TOES)):
+                load = loads[side][j]
+                held = not np.isnan(anchors[j, 0])
+                if held and load < self.toe_load_off:
+                    anchors[j] = np.nan
+                elif not held and load >= self.toe_load_on:
+                    anchors[j] = self._p_base + relative[side][j]
+                if not np.isnan(anchors[j, 0]):
+                    candidates.append(anchors[j] - relative[side][j])
+                    weights.append(max(load, 1e-3))
         if candidates:
             self._p_base = np.average(np.array(candidates), axis=0, weights=weights)
         p_base = self._p_base
@@ -140,7 +158,9 @@ class StateEstimator:
         if self._last_com is not None:
             self._velocity.update((com - self._last_com) / self.dt)
         self._last_com = com
-        contacts = {side: relative[side] + p_base for side in FOOT_SIDES}
+        # Contact points: under the sphere centres by one radius.
+        down = np.array([0.0, 0.0, self.foot.toe_radius])
+        contacts = {side: relative[side] + p_base - down for side in FOOT_SIDES}
         feet_poses = {}
         for side in FOOT_SIDES:
             pose = self._relative_feet[side].copy()

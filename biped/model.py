@@ -31,6 +31,7 @@ from biped.g1 import FOOT_SIDES, JOINT_NAMES, TOES, PcfsFootParams, g1_descripti
 from pcfs.errors import check_positive
 
 __all__ = [
+    "FEET",
     "BipedModelParams",
     "ROBOT_GEOM_GROUP",
     "compile_scene",
@@ -39,6 +40,9 @@ __all__ = [
     "scene_spec",
     "stand_posture",
 ]
+
+#: ``--feet`` choices: the PCFS toes, or a rigid sole (:meth:`BipedModelParams.for_feet`).
+FEET = ("pcfs", "rigid")
 
 ROBOT_GEOM_GROUP = 3  # collision geoms of the robot
 TOE_GEOM_GROUP = 4
@@ -82,6 +86,22 @@ class BipedModelParams:
                 f"contact time constant {self.contact_solref[0]} s must be at "
                 f"least two timesteps ({2 * self.timestep} s)"
             )
+
+    @classmethod
+    def for_feet(cls, feet: str = "pcfs") -> BipedModelParams:
+        """Parameters for ``--feet pcfs|rigid``.
+
+        ``rigid``: the same four toes on springs 20 times stiffer (2e6 N/m each, 0.1 mm
+        under half the weight): a rigid sole with a load cell under each contact point, so
+        the same estimator and landing controllers can run on it. The toe mode,
+        ``sqrt(k / (m + armature))`` = 2830 rad/s, needs a 0.25 ms physics step.
+        """
+        if feet == "pcfs":
+            return cls()
+        if feet == "rigid":
+            foot = PcfsFootParams(toe_stiffness=2.0e6, toe_damping=1000.0, toe_armature=0.2)
+            return cls(foot=foot, timestep=0.00025)
+        raise BipedError(f"unknown feet {feet!r} (known: {', '.join(FEET)})")
 
     def servo_gains(self, joint: str) -> tuple[float, float]:
         """``(kp [N m/rad], kd [N m s/rad])`` of a joint's position servo."""

@@ -17,9 +17,34 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from biped.errors import BipedError
 from biped.g1 import FOOT_SIDES, JOINT_NAMES, TOES
 
-__all__ = ["SensorReader", "Snapshot"]
+__all__ = ["SensorNoise", "SensorReader", "Snapshot"]
+
+
+@dataclass(frozen=True)
+class SensorNoise:
+    """White Gaussian noise on every reading, standard deviations at ``scale = 1``.
+
+    The figures are those of the parts a G1-class robot carries: 14-bit joint encoders,
+    a MEMS IMU, and a displacement sensor of a few micrometres under each toe.
+    """
+
+    scale: float = 1.0  # multiplies every deviation below [-]
+    joint_position: float = 2.0e-4  # [rad]
+    joint_velocity: float = 0.02  # [rad/s]
+    gyro: float = 0.005  # [rad/s]
+    accelerometer: float = 0.05  # [m/s^2]
+    orientation: float = 0.002  # small rotation of the orientation estimate [rad]
+    toe_displacement: float = 5.0e-6  # [m] (0.5 N on a 1e5 N/m toe)
+    toe_rate: float = 0.002  # [m/s]
+
+    def __post_init__(self) -> None:
+        for name in self.__dataclass_fields__:
+            value = getattr(self, name)
+            if not value >= 0.0 or value == float("inf"):
+                raise BipedError(f"sensor noise {name} must be finite and >= 0, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -41,9 +66,20 @@ class Snapshot:
 
 
 class SensorReader:
-    """Builds :class:`Snapshot` objects from a model's sensor data only."""
+    """Builds :class:`Snapshot` objects from a model's sensor data only.
 
-    def __init__(self, model: mujoco.MjModel) -> None:
+    Args:
+        model: The compiled model.
+        noise: Sensor noise, or None for exact readings.
+        seed: Seed of the noise (the same seed gives the same readings).
+    """
+
+    def __init__(
+        self, model: mujoco.MjModel, noise: SensorNoise | None = None, seed: int = 0
+    ) -> None:
+        self.noise = None if noise is None or noise.scale == 0.0 else noise
+        self._rng = np.random.default_rng(seed)
+
         def span(name: str) -> slice:
             sensor = model.sensor(name)
             return slice(int(sensor.adr[0]), int(sensor.adr[0] + sensor.dim[0]))
@@ -57,9 +93,9 @@ class SensorReader:
         self._quat = span("imu_orientation")
 
     def read(self, data: mujoco.MjData) -> Snapshot:
-        """The snapshot of the current sensor data."""
+        """The snapshot of the current sensor data (with noise, if any)."""
         s = data.sensordata
-        return Snapshot(
+        snapshot = Snapshot(
             time=float(data.time),
             joint_positions=s[self._q].copy(),
             joint_velocities=s[self._dq].copy(),
@@ -69,3 +105,29 @@ class SensorReader:
             toe_displacements=s[self._toe].reshape(2, 4).copy(),
             toe_rates=s[self._toe_rate].reshape(2, 4).copy(),
         )
+        if self.noise is not None:
+            self._add_noise(snapshot)
+        return snapshot
+
+    def _add_noise(self, snap: Snapshot) -> None:
+        n, rng = self.noise, self._rng
+        k = n.scale
+        snap.joint_positions[:] += rng.normal(0.0, k * n.joint_position, snap.joint_positions.shape)
+        snap.joint_velocities[:] += rng.normal(0.0, k * n.joint_velocity, 29)
+        snap.gyro[:] += rng.normal(0.0, k * n.gyro, 3)
+        snap.accelerometer[:] += rng.normal(0.0, k * n.accelerometer, 3)
+        snap.toe_displacements[:] += rng.normal(0.0, k * n.toe_displacement, (2, 4))
+        snap.toe_rates[:] += rng.normal(0.0, k * n.toe_rate, (2, 4))
+        # A small random rotation of the orientation: q <- q * (1, δ/2).
+        d = rng.normal(0.0, k * n.orientation, 3) / 2.0
+        w, x, y, z = snap.orientation
+        dq = np.array([1.0, *d])
+        q = np.array(
+            [
+                w * dq[0] - x * dq[1] - y * dq[2] - z * dq[3],
+                w * dq[1] + x * dq[0] + y * dq[3] - z * dq[2],
+                w * dq[2] - x * dq[3] + y * dq[0] + z * dq[1],
+                w * dq[3] + x * dq[2] - y * dq[1] + z * dq[0],
+            ]
+        )
+        snap.orientation[:] = q / np.linalg.norm(q)

@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from biped.errors import BipedError
 from biped.model import BipedModelParams, compile_scene
-from biped.sensing import SensorReader, Snapshot
+from biped.sensing import SensorNoise, SensorReader, Snapshot
 from biped.truth import GroundTruth
 from pcfs.mujoco_foot import warning_counts
 
@@ -53,18 +53,29 @@ class BipedSim:
     Args:
         params: Model parameters.
         model: A compiled scene (e.g. with terrain); built from ``params`` if omitted.
+        noise: Sensor noise, or None.
+        seed: Seed of the sensor noise.
     """
 
     def __init__(
-        self, params: BipedModelParams = BipedModelParams(), model: mujoco.MjModel | None = None
+        self,
+        params: BipedModelParams = BipedModelParams(),
+        model: mujoco.MjModel | None = None,
+        noise: SensorNoise | None = None,
+        seed: int = 0,
     ) -> None:
         self.params = params
         self.model = compile_scene(params) if model is None else model
         self.data = mujoco.MjData(self.model)
-        self.reader = SensorReader(self.model)
+        self.reader = SensorReader(self.model, noise, seed)
         self.truth = GroundTruth(self.model)
         self._pelvis = self.model.body("pelvis").id
         self.pushes: list[Push] = []
+        # Position servos: force = kp (target - q) - kd q'. The nominal gains, and the
+        # per-joint scale the controller may ask for (like the kp/kd of a G1 motor command).
+        self._kp = self.model.actuator_gainprm[:, 0].copy()
+        self._kd = -self.model.actuator_biasprm[:, 2].copy()
+        self._scale = np.ones(self.model.nu)
         self.reset()
 
     def reset(self) -> Snapshot:
@@ -77,6 +88,19 @@ class BipedSim:
     def time(self) -> float:
         """Simulated time [s]."""
         return float(self.data.time)
+
+    def set_servo_scale(self, scale: NDArray) -> None:
+        """Scale each servo's stiffness and damping (``JOINT_NAMES`` order; 1: nominal)."""
+        scale = np.asarray(scale, dtype=float)
+        if scale.shape != self._scale.shape or not np.all((scale > 0) & np.isfinite(scale)):
+            raise BipedError(f"servo scale must be {self._scale.shape[0]} values > 0")
+        if np.array_equal(scale, self._scale):
+            return
+        self._scale = scale.copy()
+        m = self.model
+        m.actuator_gainprm[:, 0] = self._kp * scale
+        m.actuator_biasprm[:, 1] = -self._kp * scale
+        m.actuator_biasprm[:, 2] = -self._kd * scale
 
     def step(self, targets: NDArray, n: int = 1) -> Snapshot:
         """Hold the joint targets for ``n`` physics steps; return the snapshot after them."""

@@ -2,11 +2,15 @@
 
 A terrain is a set of axis-aligned blocks standing on the floor (``z = 0``): steps up
 (blocks) or down (the floor raised everywhere else, so that the robot starts on a
-platform). ``height_at`` gives the true ground height, for scoring only.
+platform); ramps (slopes); and soft patches: plates on vertical springs of stiffness
+``K_g`` and damping ``C_g`` (the foot issue's ground), set in a raised platform.
+``height_at`` gives the true unloaded ground height, for scoring only; ``goal_x`` is where
+a course counts as crossed.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -14,7 +18,7 @@ import numpy as np
 
 from pcfs.errors import InvalidParameterError, check_finite, check_non_negative, check_positive
 
-__all__ = ["TERRAINS", "Block", "Terrain", "make_terrain"]
+__all__ = ["TERRAINS", "Block", "Ramp", "SoftPatch", "Terrain", "make_terrain"]
 
 #: Half-width of every terrain block across the walking direction [m].
 HALF_WIDTH = 1.0
@@ -30,19 +34,48 @@ class Block:
 
 
 @dataclass(frozen=True)
+class Ramp:
+    """A slope rising from ``(x0, 0)`` at ``angle`` over ``length`` (horizontal)."""
+
+    x0: float  # [m]
+    length: float  # [m]
+    angle: float  # [rad]
+
+
+@dataclass(frozen=True)
+class SoftPatch:
+    """A plate from ``x0`` to ``x1``, top at ``height`` unloaded, on a vertical spring."""
+
+    x0: float  # [m]
+    x1: float  # [m]
+    height: float  # unloaded top surface [m]
+    stiffness: float  # K_g [N/m]
+    damping: float  # C_g [N s/m]
+    mass: float = 1.0  # plate [kg]
+
+
+@dataclass(frozen=True)
 class Terrain:
-    """Blocks on the floor; ``base`` raises everything (step-down courses start high)."""
+    """Blocks, ramps and soft plates on the floor."""
 
     name: str
     blocks: tuple[Block, ...] = ()
+    ramps: tuple[Ramp, ...] = ()
+    soft: tuple[SoftPatch, ...] = ()
+    goal_x: float | None = None  # crossed once the base is past this [m]
 
     def height_at(self, x: float) -> float:
-        """True ground height under ``x`` [m] (the highest block there, else 0)."""
+        """True unloaded ground height under ``x`` [m] (the highest surface there, else 0)."""
         heights = [b.height for b in self.blocks if b.x0 <= x < b.x1]
+        heights += [p.height for p in self.soft if p.x0 <= x < p.x1]
+        for r in self.ramps:
+            if r.x0 <= x < r.x0 + r.length:
+                heights.append((x - r.x0) * math.tan(r.angle))
         return max(heights, default=0.0)
 
     def add_to(self, spec: mujoco.MjSpec) -> None:
-        """Add the blocks to a scene spec as ``terrain_<i>`` box geoms."""
+        """Add the terrain to a scene spec: ``terrain_<i>`` geoms, ``terrain_soft_<i>`` plates."""
+        rgba = [0.55, 0.5, 0.45, 1.0]
         for i, block in enumerate(self.blocks):
             if block.height <= 0.0:
                 continue
@@ -53,8 +86,54 @@ class Terrain:
                 pos=[0.5 * (block.x0 + block.x1), 0.0, 0.5 * block.height],
                 contype=1,
                 conaffinity=0,
-                rgba=[0.55, 0.5, 0.45, 1.0],
+                rgba=rgba,
             )
+        thickness = 0.2  # ramp slab [m]
+        for i, ramp in enumerate(self.ramps):
+            c, s = math.cos(ramp.angle), math.sin(ramp.angle)
+            top = np.array([ramp.x0 + 0.5 * ramp.length, 0.0, 0.5 * ramp.length * s / c])
+            center = top - 0.5 * thickness * np.array([-s, 0.0, c])
+            spec.worldbody.add_geom(
+                name=f"terrain_ramp_{i}",
+                type=mujoco.mjtGeom.mjGEOM_BOX,
+                size=[0.5 * ramp.length / c, HALF_WIDTH, 0.5 * thickness],
+                pos=center.tolist(),
+                quat=[math.cos(-0.5 * ramp.angle), 0.0, math.sin(-0.5 * ramp.angle), 0.0],
+                contype=1,
+                conaffinity=0,
+                rgba=rgba,
+            )
+        for i, patch in enumerate(self.soft):
+            half = 0.025  # plate half-thickness [m]
+            body = spec.worldbody.add_body(
+                name=f"terrain_soft_{i}",
+                pos=[0.5 * (patch.x0 + patch.x1), 0.0, patch.height - half],
+            )
+            body.add_joint(
+                name=f"terrain_soft_{i}_z",
+                type=mujoco.mjtJoint.mjJNT_SLIDE,
+                axis=[0.0, 0.0, 1.0],
+                stiffness=[patch.stiffness, 0.0, 0.0],
+                damping=[patch.damping, 0.0, 0.0],
+                # The spring's rest is raised by the plate's own sag: the unloaded top
+                # sits at `height`.
+                springref=patch.mass * 9.81 / patch.stiffness,
+                range=[-(patch.height - 2 * half - 0.005), 0.05],
+                limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+            )
+            body.add_geom(
+                name=f"terrain_soft_{i}_plate",
+                type=mujoco.mjtGeom.mjGEOM_BOX,
+                size=[0.5 * (patch.x1 - patch.x0) - 0.002, HALF_WIDTH, half],
+                mass=patch.mass,
+                contype=1,
+                conaffinity=0,
+                rgba=[0.45, 0.55, 0.4, 1.0],
+            )
+
+
+#: Walking past the last change of the ground by this much counts as crossing it [m].
+GOAL_MARGIN = 1.0
 
 
 def _flat(**_: float) -> Terrain:
@@ -62,12 +141,48 @@ def _flat(**_: float) -> Terrain:
 
 
 def _step_up(height: float, distance: float, **_: float) -> Terrain:
-    return Terrain("step-up", (Block(distance, distance + 20.0, height),))
+    return Terrain("step-up", (Block(distance, distance + 20.0, height),), goal_x=distance + 1.0)
 
 
 def _step_down(height: float, distance: float, **_: float) -> Terrain:
     # A platform from behind the start to `distance`, then the floor.
-    return Terrain("step-down", (Block(-5.0, distance, height),))
+    return Terrain("step-down", (Block(-5.0, distance, height),), goal_x=distance + 1.0)
+
+
+def _slope(height: float, distance: float, angle: float = 0.1, **_: float) -> Terrain:
+    """A ramp rising at ``angle`` [rad] by ``height`` (default 0.1 m), then a plateau."""
+    rise = height if height > 0 else 0.1
+    length = rise / math.tan(angle)
+    return Terrain(
+        "slope",
+        (Block(distance + length, distance + length + 20.0, rise),),
+        (Ramp(distance, length, angle),),
+        goal_x=distance + length + GOAL_MARGIN,
+    )
+
+
+def _soft(
+    height: float,
+    distance: float,
+    stiffness: float = 2.0e4,
+    damping: float = 200.0,
+    run: float = 0.25,
+    length: float = 2.0,
+    **_: float,
+) -> Terrain:
+    """A platform 0.1 m high with ``length`` of soft plates (``run`` long) set into it.
+
+    ``height`` raises the plates' unloaded top above the platform (0: flush).
+    """
+    base = 0.1
+    count = int(round(length / run))
+    plates = tuple(
+        SoftPatch(distance + i * run, distance + (i + 1) * run, base + height, stiffness, damping)
+        for i in range(count)
+    )
+    end = distance + count * run
+    blocks = (Block(-5.0, distance, base), Block(end, end + 20.0, base))
+    return Terrain("soft", blocks, soft=plates, goal_x=end + GOAL_MARGIN)
 
 
 def _stairs(
@@ -76,7 +191,7 @@ def _stairs(
     blocks = tuple(
         Block(distance + i * run, distance + 20.0, (i + 1) * height) for i in range(int(count))
     )
-    return Terrain("stairs", blocks)
+    return Terrain("stairs", blocks, goal_x=distance + int(count) * run + GOAL_MARGIN)
 
 
 def _random_steps(
@@ -96,7 +211,7 @@ def _random_steps(
         level = max(0.0, level + rng.uniform(-height, height))
         blocks.append(Block(x, x + run, level))
         x += run
-    return Terrain("random-steps", tuple(blocks))
+    return Terrain("random-steps", tuple(blocks), goal_x=x + GOAL_MARGIN)
 
 
 TERRAINS = {
@@ -105,20 +220,45 @@ TERRAINS = {
     "step-down": _step_down,
     "stairs": _stairs,
     "random-steps": _random_steps,
+    "slope": _slope,
+    "soft": _soft,
 }
 
 
-def make_terrain(name: str, height: float = 0.04, distance: float = 1.0, seed: int = 0) -> Terrain:
+def make_terrain(
+    name: str,
+    height: float = 0.04,
+    distance: float = 1.1,
+    seed: int = 0,
+    angle: float = math.radians(10.0),
+    stiffness: float = 2.0e4,
+    damping: float = 200.0,
+) -> Terrain:
     """A named terrain.
 
     Args:
         name: One of :data:`TERRAINS`.
-        height: Step height, or the largest difference between neighbouring footholds [m].
+        height: Step height, or the largest difference between neighbouring footholds, or
+            the rise of a slope, or how far soft plates stand above their platform [m].
         distance: Where the terrain starts, ahead of the robot [m].
         seed: Seed of the random terrains.
+        angle: Slope angle [rad].
+        stiffness: Soft ground K_g, per plate [N/m].
+        damping: Soft ground C_g, per plate [N s/m].
     """
     if name not in TERRAINS:
         raise InvalidParameterError("terrain", name, f"one of {', '.join(TERRAINS)}")
     check_non_negative("terrain height [m]", height)
     check_positive("terrain distance [m]", check_finite("terrain distance [m]", distance))
-    return TERRAINS[name](height=height, distance=distance, seed=seed)
+    if not 0.0 < angle < math.radians(30.0):
+        raise InvalidParameterError("slope angle [rad]", angle, "in (0, 30 deg)")
+    check_positive("soft ground stiffness [N/m]", check_finite("stiffness", stiffness))
+    check_non_negative("soft ground damping [N s/m]", damping)
+    return TERRAINS[name](
+        height=height,
+        distance=distance,
+        seed=seed,
+        angle=angle,
+        stiffness=stiffness,
+        damping=damping,
+    )

@@ -88,12 +88,39 @@ def test_walk_json_and_log(tmp_path, capsys):
         (["walk", "--terrain", "step-up", "--height", "-0.02"], "-0.02"),
         (["walk", "--duration", "0"], "0"),
         (["walk", "--log", "out.csv"], "out.csv"),
+        (["walk", "--landing", "hop"], "hop"),
+        (["walk", "--feet", "wooden"], "wooden"),
+        (["walk", "--terrain", "slope", "--angle", "45"], "45"),
+        (["walk", "--terrain", "soft", "--stiffness", "-5"], "-5"),
+        (["walk", "--noise", "-1"], "-1"),
     ],
 )
 def test_walk_bad_input(capsys, argv, fragment):
     assert exit_code(argv) == 2
     lines = [x for x in capsys.readouterr().err.splitlines() if not x.startswith("WARNING")]
     assert len(lines) == 1 and fragment in lines[0]
+
+
+def test_walk_terrain_landing_keys(capsys):
+    """Issue 6 keys: the walking ones plus landings, peak impact, felt-height error and
+    force convergence; a step-down course with the PI landing, cut short."""
+    argv = ["walk", "--terrain", "step-down", "--landing", "pi", "--duration", "3", "--json"]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    keys = {
+        "landings",
+        "peak_impact_N",
+        "max_landing_height_error_m",
+        "mean_force_convergence_s",
+        "crossed",
+        "landing",
+        "feet",
+        "fell",
+        "distance_m",
+    }
+    assert keys <= out.keys()
+    assert out["landing"] == "pi" and out["feet"] == "pcfs" and not out["crossed"]
+    assert out["landings"] >= 2 and out["peak_impact_N"] > 0
 
 
 def test_model_export_json(tmp_path, capsys):

@@ -87,3 +87,56 @@ def test_episode_is_deterministic():
     b = run_stand(duration=1.0, push=Push(30.0, "y", 0.3, 0.2))
     assert a.max_tilt_deg == b.max_tilt_deg
     assert a.base_position_error_m == b.base_position_error_m
+
+
+def test_sensor_noise_is_seeded_and_off_at_zero():
+    from biped.errors import BipedError
+    from biped.sensing import SensorNoise
+
+    exact = BipedSim().reader.read(BipedSim().data)
+    a = BipedSim(noise=SensorNoise(), seed=3).reset()
+    b = BipedSim(noise=SensorNoise(), seed=3).reset()
+    c = BipedSim(noise=SensorNoise(), seed=4).reset()
+    zero = BipedSim(noise=SensorNoise(scale=0.0), seed=3).reset()
+    assert np.array_equal(a.joint_positions, b.joint_positions)
+    assert not np.array_equal(a.joint_positions, c.joint_positions)
+    assert np.array_equal(zero.joint_positions, exact.joint_positions)
+    # The deviations are the stated ones (8 toes: a loose check, 5 sigma).
+    assert np.all(np.abs(a.toe_displacements - exact.toe_displacements) < 5 * 5e-6)
+    assert np.linalg.norm(a.orientation) == pytest.approx(1.0, abs=1e-12)
+    with pytest.raises(BipedError, match="toe_rate"):
+        SensorNoise(toe_rate=-1.0)
+
+
+def test_servo_scale_changes_the_gains_and_is_validated():
+    from biped.errors import BipedError
+
+    sim = BipedSim()
+    kp = sim.model.actuator_gainprm[:, 0].copy()
+    scale = np.ones(sim.model.nu)
+    scale[3] = 0.1
+    sim.set_servo_scale(scale)
+    assert sim.model.actuator_gainprm[3, 0] == pytest.approx(0.1 * kp[3])
+    assert sim.model.actuator_biasprm[3, 1] == pytest.approx(-0.1 * kp[3])
+    with pytest.raises(BipedError, match="> 0"):
+        sim.set_servo_scale(np.zeros(sim.model.nu))
+
+
+def test_estimated_contacts_are_the_true_ones_standing():
+    """The toes' compression lifts them up the foot: the estimated contact points sit on
+    the true ones (MuJoCo's contact positions, the middle of a soft contact's 0.3 mm or so
+    of penetration), within 0.5 mm. (With the compression's sign wrong they sat 0.8 mm
+    low.)"""
+    sim = BipedSim()
+    estimator = StateEstimator(dt=0.001)
+    estimate = estimator.reset(sim.reader.read(sim.data), sim.truth.base_position(sim.data))
+    for _ in range(200):
+        sim.step(sim.data.ctrl.copy())
+    estimate = estimator.update(sim.reader.read(sim.data))
+    true = sim.truth.toe_contact_heights(sim.data)
+    for side in ("left", "right"):
+        assert np.all(np.isfinite(true[side]))
+        assert np.allclose(estimate.contacts[side][:, 2], true[side], atol=5e-4)
+    forces = sim.truth.foot_contacts(sim.data)
+    weight = float(sim.model.body_subtreemass[1]) * 9.81
+    assert forces["left"][0] + forces["right"][0] == pytest.approx(weight, rel=0.02)

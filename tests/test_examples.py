@@ -34,3 +34,11 @@ def test_g1_walk_flat_example(tmp_path):
     assert "fell                     False" in proc.stdout
     assert (tmp_path / "zmp_com.png").stat().st_size > 10_000
     assert (tmp_path / "walk.mp4").stat().st_size > 1_000
+
+
+def test_g1_unknown_steps_example(tmp_path):
+    """Issue 6's demo: up 4 cm and down 4 cm, unknown to the planner, with the PI landing."""
+    proc = _run("g1_unknown_steps.py", "--no-video", "--out", str(tmp_path))
+    assert proc.returncode == 0, proc.stderr
+    assert "crossed                      True" in proc.stdout
+    assert (tmp_path / "landings.png").stat().st_size > 10_000

@@ -46,3 +46,34 @@ def test_every_terrain_scene_stands_without_warnings(name):
 def test_unknown_terrain_lists_the_known_ones():
     with pytest.raises(InvalidParameterError, match="random-steps"):
         make_terrain("hills")
+
+
+def test_slope_and_soft_ground():
+    import math
+
+    slope = make_terrain("slope", 0.1, distance=1.0, angle=math.radians(10.0))
+    assert slope.height_at(1.0 + 0.2) == pytest.approx(0.2 * math.tan(math.radians(10.0)))
+    assert slope.height_at(5.0) == pytest.approx(0.1)
+    soft = make_terrain("soft", 0.0, distance=1.0, stiffness=2e4)
+    assert soft.height_at(0.0) == pytest.approx(0.1) and soft.height_at(1.1) == pytest.approx(0.1)
+    assert all(p.stiffness == 2e4 for p in soft.soft)
+    with pytest.raises(InvalidParameterError, match="stiffness"):
+        make_terrain("soft", 0.0, stiffness=-1.0)
+
+
+def test_soft_plate_sinks_by_weight_over_stiffness():
+    """A 10 kg box on a soft plate sinks m g / K_g (the plate's own weight is pre-loaded
+    into its spring), within 2 %."""
+    import mujoco as mj
+
+    terrain = make_terrain("soft", 0.0, distance=1.0, stiffness=2e4, damping=500.0)
+    spec = mj.MjSpec()
+    terrain.add_to(spec)
+    box = spec.worldbody.add_body(name="box", pos=[1.125, 0.0, 0.16])
+    box.add_freejoint()
+    box.add_geom(type=mj.mjtGeom.mjGEOM_BOX, size=[0.05, 0.05, 0.05], mass=10.0, contype=0)
+    model = spec.compile()
+    data = mj.MjData(model)
+    mj.mj_step(model, data, nstep=3000)
+    sink = -data.qpos[model.joint("terrain_soft_0_z").qposadr[0]]
+    assert sink == pytest.approx(10.0 * 9.81 / 2e4, rel=0.02)

@@ -1,4 +1,4 @@
-"""The walking package: gait, commands, stabilizer, planner, and walks on PCFS feet."""
+"""The walking package: gait, commands, stabilizer, planner, landing phase, and walks."""
 
 from __future__ import annotations
 
@@ -9,7 +9,9 @@ from biped.episodes import run_walk
 from biped.kinematics import load_placo_robot
 from biped.sim import Push
 from pcfs.errors import InvalidParameterError
+from pcfs.landing import ComplianceController, PIController, PIDController
 from walking import DcmStabilizer, GaitParams, WalkCommand, WalkPlanner, planar
+from walking.landing import FootLanding, LandingParams, LandingRecord
 
 
 def test_command_limits_name_the_value():
@@ -83,11 +85,16 @@ def test_planner_alternates_supports_and_advances():
 
 def test_walks_forward():
     """Issue 5 (short): 8 s at 0.2 m/s on flat ground on PCFS feet, spring ZMP within
-    3 mm of MuJoCo's CoP in single support."""
-    result = run_walk(WalkCommand(0.2), duration=8.0)
+    3 mm of MuJoCo's CoP in single support (the flat-ground walk, ``landing="off"``). With
+    the landing phase on, the compliant ankle of each landing leaves the feet's toes less
+    settled in single support: within 5 mm (README)."""
+    result = run_walk(WalkCommand(0.2), duration=8.0, landing="off")
     assert not result.fell
     assert result.distance_m == pytest.approx(0.2 * (8.0 - 0.3 - 1.0), rel=0.2)
     assert result.zmp_error_rms_m <= 3e-3
+    landing = run_walk(WalkCommand(0.2), duration=8.0)
+    assert not landing.fell and landing.distance_m > 1.0
+    assert landing.zmp_error_rms_m <= 5e-3
     assert result.steps >= 12
 
 
@@ -111,3 +118,101 @@ def test_push_while_walking(direction, start):
 def test_walks_thirty_seconds():
     result = run_walk(WalkCommand(0.2), duration=30.0)
     assert not result.fell and result.distance_m > 5.0
+
+
+# ---------------------------------------------------------------- issue 6: landing phase
+
+
+def _landing(**overrides) -> FootLanding:
+    params = LandingParams(**overrides)
+    record = LandingRecord("left", 0.0, 0.1, 0.0)
+    return FootLanding(params, 0.005, record)
+
+
+def test_landing_uses_the_pcfs_controllers():
+    """The landing phase drives a controller object of pcfs.landing, not a copy."""
+    assert isinstance(LandingParams().make_controller(0.005), PIController)
+    assert isinstance(LandingParams(mode="pid").make_controller(0.005), PIDController)
+    assert isinstance(LandingParams(mode="compliance").make_controller(0.005), ComplianceController)
+
+
+def test_landing_params_name_the_bad_value():
+    with pytest.raises(InvalidParameterError, match="'hop'"):
+        LandingParams(mode="hop")
+    with pytest.raises(InvalidParameterError, match="-0.1"):
+        LandingParams(ki=-0.1)
+
+
+def test_landing_follows_the_plan_at_zero_force_error():
+    """Before the planned touchdown F_r = 0: a foot in the air (F = 0) follows x2r exactly."""
+    landing = _landing()
+    for k in range(20):
+        x2_ref = 0.05 - 0.001 * k
+        assert landing.step(0.005 * k, 0.0, x2_ref, False, 0.0, 330.0) == x2_ref
+
+
+def test_late_touchdown_reaches_down_at_ki_search_force_to_the_limit():
+    """Past the planned touchdown with no ground: F_r ramps to search_force and the integral
+    lowers the foot by K_I T sum(F_r) (independent sum of the ramp), down to reach_limit."""
+    p = LandingParams()
+    landing = _landing()
+    T, n = 0.005, 40
+    expected_sum = 0.0
+    for k in range(n):
+        x2 = landing.step(T * k, 0.0, 0.0, True, 0.0, 330.0)
+        expected_sum += p.search_force * min(1.0, (k * T) / p.force_ramp_time)
+    kp_term = -p.kp * p.search_force  # the ramp is complete by the last step
+    assert x2 == pytest.approx(kp_term - p.ki * T * expected_sum, rel=1e-9)
+    for k in range(n, 2000):
+        x2 = landing.step(T * k, 0.0, 0.0, True, 0.0, 330.0)
+    assert x2 == pytest.approx(-p.reach_limit - p.kp * p.search_force, rel=1e-9)
+
+
+def test_early_touchdown_lifts_the_foot_and_converges():
+    """Ground higher than planned: F > F_r lifts x2 above x2r; the touchdown is recorded when
+    the filtered force passes touch_force, convergence after converge_time within tolerance."""
+    p = LandingParams()
+    landing = _landing()
+    x2 = 0.0
+    for k in range(30):
+        x2 = landing.step(0.005 * k, 150.0, 0.0, True, 0.0, 330.0)
+    assert x2 > 0.0
+    assert landing.record.touchdown_time is not None
+    assert not landing.converged  # 150 N vs the 60 N contact force
+    f_ref = p.contact_force
+    for k in range(30, 60):
+        landing.step(0.005 * k, f_ref, 0.0, True, 0.0, 330.0)
+    assert landing.converged and landing.supporting
+    assert landing.record.convergence_time > 0.0
+
+
+def test_weight_share_reference():
+    """After touchdown F_r is the larger of the contact force and the planned share m g s."""
+    landing = _landing()
+    for k in range(30):
+        landing.step(0.005 * k, 100.0, 0.0, True, 0.0, 330.0)
+    assert landing.force_reference(0.0, 330.0) == pytest.approx(LandingParams().contact_force)
+    assert landing.force_reference(0.8, 330.0) == pytest.approx(264.0)
+
+
+def test_crosses_an_unknown_step_up_where_the_flat_walker_falls():
+    """Issue 6: +4 cm step 1.1 m ahead, unknown to the planner. With the PI landing the G1
+    crosses it and its largest touchdown force is at most half that of the flat-ground
+    walker (off), which falls. Felt heights within 10 mm toe by toe (edge landings
+    included; the README gives the figures over several edge phases)."""
+    from biped.episodes import run_course
+
+    pi = run_course("step-up", 0.04, landing="pi")
+    off = run_course("step-up", 0.04, landing="off")
+    assert pi.crossed and not pi.fell
+    assert off.fell and not off.crossed
+    assert pi.peak_impact_N <= 0.5 * off.peak_impact_N
+    assert pi.max_landing_height_error_m <= 0.010
+    assert pi.landings >= 10 and pi.mean_force_convergence_s < 0.2
+
+
+def test_crosses_an_unknown_step_down():
+    from biped.episodes import run_course
+
+    pi = run_course("step-down", 0.04, landing="pi")
+    assert pi.crossed and not pi.fell and pi.waited_s > 0.0

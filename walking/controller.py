@@ -1,13 +1,18 @@
-"""The walking controller: plan, stabilize, whole-body IK, joint targets.
+"""The walking controller: plan, land, stabilize, whole-body IK, joint targets.
 
 Each control step::
 
-    estimate ──► planner.update (re-anchor, replan) ──► targets(t)
-             └─► stabilizer (DCM) ──► CoM command ──► WholeBodyIK ──► joint targets
+    estimate ──► planner.update (re-anchor, replan) ──► targets(τ)
+             ├─► landing phase (swing foot height from its springs, felt ground) ──┐
+             └─► stabilizer (DCM) ──► CoM command ──────────────────────────────► WholeBodyIK
+
+``τ`` is the plan's clock: it follows the simulation time but waits at a planned
+touchdown until the landing foot's force has converged (:mod:`walking.landing`).
 """
 
 from __future__ import annotations
 
+import math
 import time
 from collections import defaultdict
 
@@ -15,24 +20,56 @@ import numpy as np
 from numpy.typing import NDArray
 
 from biped.estimation import RobotEstimate
+from biped.g1 import FOOT_SIDES, JOINT_NAMES, TOES
 from biped.model import BipedModelParams, stand_posture
 from biped.sensing import Snapshot
 from biped.wbc import WholeBodyIK
 from walking.gait import GaitParams, WalkCommand
+from walking.landing import FootLanding, LandingParams, LandingRecord
 from walking.planner import PlannedTargets, WalkPlanner
 from walking.stabilizer import DcmStabilizer
 
 __all__ = ["WalkingController"]
 
+_OTHER = {"left": "right", "right": "left"}
+
+
+def _tilt_matrix(tilt: NDArray) -> NDArray:
+    """Rotation of a roll then a pitch, in the foot frame: ``R_x(roll) R_y(pitch)``."""
+    cr, sr = math.cos(tilt[0]), math.sin(tilt[0])
+    cp, sp = math.cos(tilt[1]), math.sin(tilt[1])
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    return rx @ ry
+
+
+def _loaded_toes(estimate: RobotEstimate, side: str, min_toe_load: float = 10.0) -> NDArray:
+    """Which toes of a foot carry at least ``min_toe_load`` [N] (bool, ``TOES`` order)."""
+    return np.asarray(estimate.feet[side].forces, dtype=float) > min_toe_load
+
+
+def _weighted_height(heights: NDArray, forces: NDArray, mask: NDArray) -> float | None:
+    """Load-weighted mean of ``heights`` over ``mask`` (None: under two toes)."""
+    mask = mask & np.isfinite(heights)
+    if int(mask.sum()) < 2:
+        return None
+    return float(np.average(heights[mask], weights=np.maximum(forces[mask], 1e-6)))
+
+
+def _smoothstep(x: float) -> float:
+    x = min(1.0, max(0.0, x))
+    return x * x * (3.0 - 2.0 * x)
+
 
 class WalkingController:
-    """Walks the G1 on a command.
+    """Walks the G1 on a command, landing each swing foot under force control.
 
     Args:
         params: Robot model parameters.
         gait: Gait parameters.
         stabilizer: DCM stabilizer (``gain=0``: open loop).
         dt: Control period [s].
+        landing: Landing phase (``mode="off"``: the flat-ground walk, no force control).
     """
 
     def __init__(
@@ -41,26 +78,104 @@ class WalkingController:
         gait: GaitParams = GaitParams(),
         stabilizer: DcmStabilizer = DcmStabilizer(),
         dt: float = 0.005,
+        landing: LandingParams = LandingParams(),
     ) -> None:
         self.params, self.gait, self.stabilizer, self.dt = params, gait, stabilizer, dt
+        self.landing_params = landing
         self.ik = WholeBodyIK(params.foot, dt, stand_posture(params))
         self.planner = WalkPlanner(self.ik.robot, gait)
+        self.weight = float(self.ik.robot.total_mass()) * 9.81  # [N]
         self.targets: PlannedTargets | None = None
         self.c_cmd = np.zeros(3)
+        self.tau = 0.0  # the plan's clock [s]
+        self._last_wait = -math.inf  # when the plan's clock last waited (τ) [s]
+        self.landings: list[LandingRecord] = []
+        self._landing: FootLanding | None = None
+        self._support: str | None = None
+        self._touchdown_tau = math.inf  # planned touchdown of the current landing, τ [s]
+        self._ground0 = 0.0  # start ground height (mean contact height) [m]
+        self._frame_above_ground = 0.0  # foot frame over its contacts, standing [m]
+        self.offset = {side: 0.0 for side in FOOT_SIDES}  # stance command offsets [m]
+        self.felt = {side: 0.0 for side in FOOT_SIDES}  # felt ground heights [m]
+        # Foot tilts about the sole centre (roll, pitch) [rad]: frozen at the stance, and
+        # the landing foot's current one.
+        self.tilt = {side: np.zeros(2) for side in FOOT_SIDES}
+        self._tilt_cmd = {side: np.zeros(2) for side in FOOT_SIDES}
+        # Felt ground under each toe, in the frame of the first stance (NaN: not felt) [m].
+        self.felt_toes = {side: np.full(len(TOES), np.nan) for side in FOOT_SIDES}
+        self._felt_candidate: NDArray | None = None  # felt toes of the landing foot [m]
+        self._felt_imbalance = math.inf  # load difference of the feet at that moment [N]
+        self._felt_forces = np.ones(len(TOES))  # the landing toes' loads at that moment [N]
+        # Servo stiffness scale per joint (JOINT_NAMES order), asked of the robot.
+        self.servo_scale = np.ones(len(JOINT_NAMES))
+        self._frozen = False  # the landing foot is held (force control ended)
+        self._joint_index = {name: i for i, name in enumerate(JOINT_NAMES)}
+        self._com_height = 0.0  # CoM height offset following the felt ground [m]
+        self.feet_z = {side: 0.0 for side in FOOT_SIDES}  # last commanded foot heights [m]
         self.timings: dict[str, float] = defaultdict(float)  # wall time per stage [s]
 
     def start(self, snapshot: Snapshot, estimate: RobotEstimate, command: WalkCommand) -> NDArray:
         """Start walking from the current (standing) state; returns the joint targets."""
         self.ik.reset(estimate.p_world_base, estimate.quat_world_base, snapshot.joints())
+        self.tau = snapshot.time
         self.planner.start(
-            command, estimate.T_world_feet["left"], estimate.T_world_feet["right"], snapshot.time
+            command, estimate.T_world_feet["left"], estimate.T_world_feet["right"], self.tau
         )
-        return self.step(snapshot, estimate)
+        heights = {}
+        for side in FOOT_SIDES:
+            z = estimate.contacts[side][:, 2].copy()
+            self.felt_toes[side] = z
+            h = _weighted_height(z, estimate.feet[side].forces, _loaded_toes(estimate, side))
+            heights[side] = float(z.mean()) if h is None else h
+        self._ground0 = 0.5 * (heights["left"] + heights["right"])
+        self.felt = dict(heights)
+        # The plan is planar: each foot's height is an offset on it, first where it stands.
+        self.offset = {side: float(estimate.T_world_feet[side][2, 3]) for side in FOOT_SIDES}
+        self._frame_above_ground = float(
+            np.mean([self.offset[side] - heights[side] for side in FOOT_SIDES])
+        )
+        # Start the CoM height where it is and lower it to the walking height smoothly: a
+        # step in the command drops the robot into free fall for tens of milliseconds.
+        com_z = float(self.planner.trajectory.get_p_world_CoM(self.tau)[2])
+        self._com_height = float(estimate.p_world_com[2]) - com_z
+        return self.step(snapshot, estimate, advance=False)
 
-    def step(self, snapshot: Snapshot, estimate: RobotEstimate) -> NDArray:
+    # ----------------------------------------------------------------- the plan's clock
+    def _advance_clock(self) -> None:
+        """τ += dt, unless the landing foot has not found the ground at its planned touchdown."""
+        landing = self._landing
+        traj = self.planner.trajectory
+        nxt = self.tau + self.dt
+        if landing is not None and self.landing_params.enabled:
+            both_now, both_next = traj.support_is_both(self.tau), traj.support_is_both(nxt)
+            # Touchdown (and the weight transfer after it) waits for the foot to find the
+            # ground.
+            hold = not both_now and both_next and not landing.supporting
+            if hold and landing.record.waited < self.landing_params.max_wait:
+                landing.record.waited += self.dt
+                self._last_wait = self.tau
+                return
+        self.tau = nxt
+
+    def _share(self, target: PlannedTargets, side: str) -> float:
+        """Planned share of the weight on the landing foot ``side`` [-].
+
+        The double support hands the weight over: the share grows from 0 at its start to
+        1 at its end (when the other foot lifts), smoothly.
+        """
+        traj = self.planner.trajectory
+        if not traj.support_is_both(self.tau):
+            return 0.0
+        t0, t1 = traj.get_part_t_start(self.tau), traj.get_part_t_end(self.tau)
+        return _smoothstep((self.tau - t0) / max(t1 - t0, 1e-9))
+
+    # ---------------------------------------------------------------------- one step
+    def step(self, snapshot: Snapshot, estimate: RobotEstimate, advance: bool = True) -> NDArray:
         """One control step; returns the joint targets (``JOINT_NAMES`` order) [rad]."""
-        t = snapshot.time
         start = time.perf_counter()
+        if advance:
+            self._advance_clock()
+        tau = self.tau
         omega = self.planner.omega
         dcm_error = None
         if self.targets is not None:
@@ -68,9 +183,14 @@ class WalkingController:
             dcm_error = (estimate.p_world_com[:2] + estimate.v_world_com[:2] / omega) - (
                 plan.p_world_CoM[:2] + plan.v_world_CoM[:2] / omega
             )
-        self.planner.update(t, estimate.T_world_feet, dcm_error)
-        self.targets = target = self.planner.targets(t)
+        if tau - self._last_wait < self.landing_params.adjust_hold:
+            # The plan waited for a landing: its DCM lags the robot's by the wait, which is
+            # no push to step against.
+            dcm_error = None
+        self.planner.update(tau, estimate.T_world_feet, dcm_error)
+        self.targets = target = self.planner.targets(tau)
         planned = time.perf_counter()
+        T_left, T_right = self._land(snapshot.time, estimate, target)
         self.c_cmd = self.stabilizer.com_command(
             target.p_world_CoM,
             target.v_world_CoM,
@@ -78,9 +198,205 @@ class WalkingController:
             estimate.v_world_com,
             self.planner.omega,
         )
-        joints = self.ik.solve(
-            target.T_world_left, target.T_world_right, self.c_cmd, target.R_world_trunk
-        )
+        self.c_cmd[2] += self._com_height
+        joints = self.ik.solve(T_left, T_right, self.c_cmd, target.R_world_trunk)
         self.timings["planning"] += planned - start
         self.timings["stabilizer_and_ik"] += time.perf_counter() - planned
         return joints
+
+    def _land(
+        self, t: float, estimate: RobotEstimate, target: PlannedTargets
+    ) -> tuple[NDArray, NDArray]:
+        """The landing phase: feet targets with their heights, the CoM height offset."""
+        p = self.landing_params
+        traj = self.planner.trajectory
+        tau = self.tau
+        support = target.support
+        T = {"left": target.T_world_left.copy(), "right": target.T_world_right.copy()}
+        if support != "both" and support != self._support:
+            self._new_single_support(support, estimate)
+        if support != "both":
+            self._support = support
+        stance = self._support
+        if stance is not None and support != "both":
+            swing = _OTHER[stance]
+            t0, t1 = traj.get_part_t_start(tau), traj.get_part_t_end(tau)
+            sigma = (tau - t0) / max(t1 - t0, 1e-9)
+            if self._landing is None and sigma >= p.start_fraction:
+                record = LandingRecord(
+                    side=swing,
+                    start_time=t,
+                    planned_touchdown_time=t + (t1 - tau),
+                    predicted_height=self.felt[stance],
+                )
+                self.landings.append(record)
+                self._touchdown_tau = t1
+                self._landing = FootLanding(p, self.dt, record, estimate.load(swing))
+        # Heights: stance feet at their frozen offsets, the swing foot from its lift-off
+        # offset to the predicted ground, then under force control.
+        z_cmd = {}
+        tilt = {side: self.tilt[side].copy() for side in FOOT_SIDES}
+        for side in FOOT_SIDES:
+            z_cmd[side] = T[side][2, 3] + self.offset[side]
+        landing = self._landing
+        if stance is not None and (support != "both" or landing is not None):
+            swing = _OTHER[stance]
+            if support != "both":
+                t0, t1 = traj.get_part_t_start(tau), traj.get_part_t_end(tau)
+                sigma = _smoothstep((tau - t0) / max(t1 - t0, 1e-9))
+            else:
+                sigma = 1.0
+            if p.enabled:
+                # From where it lifted off to the predicted ground: the stance foot's.
+                predicted = self.felt[stance] + self._frame_above_ground
+                z_ref = T[swing][2, 3] + (1 - sigma) * self.offset[swing] + sigma * predicted
+                tilt[swing] = (1 - sigma) * self.tilt[swing]
+            else:
+                z_ref = T[swing][2, 3] + self.offset[swing]  # the flat ground of the start
+            if landing is not None:
+                share = self._share(target, swing) if support == "both" else 0.0
+                # Past the planned touchdown: the clock is at (or held at) the end of the swing.
+                past = support == "both" or self.tau + 0.5 * self.dt >= self._touchdown_tau
+                x2 = landing.step(t, estimate.load(swing), z_ref, past, share, self.weight)
+                if not p.enabled:
+                    z_cmd[swing] = z_ref
+                elif self._frozen:
+                    # Landed: held where it landed, as it conformed; the plan shifts the
+                    # weight onto it by position, as on flat ground.
+                    z_cmd[swing] = T[swing][2, 3] + self.offset[swing]
+                    tilt[swing] = self.tilt[swing]
+                else:
+                    z_cmd[swing] = x2
+                    if landing.record.touchdown_time is not None:
+                        # A compliant ankle lets the foot conform to the ground.
+                        for joint in ("ankle_pitch", "ankle_roll"):
+                            self.servo_scale[self._joint_index[f"{swing}_{joint}_joint"]] = (
+                                p.ankle_compliance
+                            )
+                        conformed = bool(np.all(_loaded_toes(estimate, swing, 5.0)))
+                        late = t - landing.record.touchdown_time >= p.conform_time
+                        if past and landing.supporting and (conformed or late):
+                            self._freeze(swing, estimate, T[swing], x2)
+                            tilt[swing] = self.tilt[swing]
+            else:
+                z_cmd[swing] = z_ref
+        # Stance toes that touch down after their foot landed (it rolled onto them) are felt
+        # through the foot's toes already felt, from the same snapshot.
+        for side in FOOT_SIDES:
+            if landing is not None and side == landing.record.side:
+                continue
+            if stance is not None and support != "both" and side != stance:
+                continue  # the swing foot
+            self._fill_felt_toes(estimate, side)
+        # The felt ground: in double support, the landing foot's toes measured against the
+        # stance foot's, from the same kinematic snapshot: the stance toes' felt heights
+        # correct the odometry's height (its drift cancels), and the landing toes' heights
+        # follow with the same correction.
+        if support == "both" and landing is not None and stance is not None:
+            side = landing.record.side
+            stance_loaded = _loaded_toes(estimate, stance) & np.isfinite(self.felt_toes[stance])
+            land_loaded = _loaded_toes(estimate, side)
+            if stance_loaded.sum() >= 1 and land_loaded.sum() >= 2:
+                f_stance = np.asarray(estimate.feet[stance].forces, dtype=float)
+                odometry = estimate.contacts[stance][:, 2]
+                correction = float(
+                    np.average(
+                        self.felt_toes[stance][stance_loaded] - odometry[stance_loaded],
+                        weights=np.maximum(f_stance[stance_loaded], 1e-6),
+                    )
+                )
+                # Kept where the two loads are closest: the ground's own compliance (and
+                # the toes' model errors) then press both feet in alike.
+                imbalance = abs(estimate.load(side) - estimate.load(stance))
+                if self._felt_candidate is None or imbalance <= self._felt_imbalance:
+                    toes = np.where(land_loaded, estimate.contacts[side][:, 2] + correction, np.nan)
+                    self._felt_candidate = toes
+                    self._felt_imbalance = imbalance
+                    self._felt_forces = np.asarray(estimate.feet[side].forces, dtype=float)
+        # CoM height: follows the felt ground under the support (weighted in double support).
+        # (placo plans the CoM at the walking height above z = 0 wherever the feet are.)
+        h = self.felt[stance] if p.enabled and stance else self._ground0
+        if (
+            p.enabled
+            and support == "both"
+            and landing is not None
+            and landing.record.touchdown_time
+        ):
+            s = self._share(target, landing.record.side)
+            felt_new = self._felt_height(self._felt_candidate)
+            h_new = h if felt_new is None else felt_new
+            h = (1 - s) * h + s * h_new
+        a = 1.0 - math.exp(-self.dt / p.com_height_time_constant)
+        self._com_height += a * (h - self._com_height)
+        for side in FOOT_SIDES:
+            T[side][2, 3] = z_cmd[side]
+            if p.enabled:
+                T[side][:3, :3] = T[side][:3, :3] @ _tilt_matrix(tilt[side])
+            self.feet_z[side] = z_cmd[side]
+        self._tilt_cmd = tilt
+        return T["left"], T["right"]
+
+    def _freeze(self, side: str, estimate: RobotEstimate, T_plan: NDArray, x2: float) -> None:
+        """End the force control of a landed foot: hold its height and its orientation.
+
+        The foot's orientation as it conformed becomes its stance orientation, and the
+        ankle stiffens again around it.
+        """
+        self.offset[side] = x2 - float(T_plan[2, 3])
+        R = T_plan[:3, :3].T @ estimate.T_world_feet[side][:3, :3]
+        tilt = np.array([math.atan2(R[2, 1], R[1, 1]), math.atan2(R[0, 2], R[0, 0])])
+        p_max = self.landing_params.max_tilt
+        self.tilt[side] = np.clip(tilt, -p_max, p_max)
+        for joint in ("ankle_pitch", "ankle_roll"):
+            self.servo_scale[self._joint_index[f"{side}_{joint}_joint"]] = 1.0
+        self._frozen = True
+
+    def _fill_felt_toes(self, estimate: RobotEstimate, side: str) -> None:
+        """Feel the newly loaded toes of a support foot against its toes already felt."""
+        felt = self.felt_toes[side]
+        loaded = _loaded_toes(estimate, side)
+        known = loaded & np.isfinite(felt)
+        new = loaded & ~np.isfinite(felt)
+        if not new.any() or not known.any():
+            return
+        z = estimate.contacts[side][:, 2]
+        correction = float(np.mean(felt[known] - z[known]))
+        felt[new] = z[new] + correction
+
+    def _felt_height(self, toes: NDArray | None) -> float | None:
+        """The felt height of a foot from its felt toes (load-weighted)."""
+        if toes is None:
+            return None
+        return _weighted_height(toes, self._felt_forces, np.isfinite(toes))
+
+    def _new_single_support(self, stance: str, estimate: RobotEstimate) -> None:
+        """A new single support on ``stance``: the landing (if any) of that foot ends."""
+        landing = self._landing
+        if landing is not None and landing.record.side == stance:
+            rec = landing.record
+            contacts = estimate.contacts[stance]
+            felt = self._felt_height(self._felt_candidate)
+            if felt is None:  # never both feet loaded: the odometry's height
+                z = contacts[:, 2].copy()
+                loaded = _loaded_toes(estimate, stance)
+                felt = _weighted_height(z, estimate.feet[stance].forces, loaded)
+                self._felt_candidate = np.where(loaded, z, np.nan)
+                felt = float(z.mean()) if felt is None else felt
+            rec.felt_height = felt
+            rec.felt_toes = self._felt_candidate.copy()
+            rec.p_world_foot = contacts.mean(axis=0)
+            if self.landing_params.enabled:
+                self.felt[stance] = rec.felt_height
+                self.felt_toes[stance] = self._felt_candidate.copy()
+                if not self._frozen:
+                    T = (
+                        self.targets.T_world_left
+                        if stance == "left"
+                        else self.targets.T_world_right
+                    )
+                    self._freeze(stance, estimate, T, landing.x2)
+            self._landing = None
+            self._frozen = False
+            self._felt_candidate, self._felt_imbalance = None, math.inf
+        elif landing is not None:  # a landing that never ended (should not happen)
+            self._landing = None

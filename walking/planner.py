@@ -5,7 +5,8 @@ preview QP) and replans it every ``replan_period`` from the footsteps ahead. At 
 new single support it is *re-anchored*: the whole plan is moved (in x, y and yaw) so that
 the planned stance foot sits where the robot estimates its foot really is; without this
 the small landing errors of the feet pile up and the plan drifts away from the robot.
-Supports carry a full pose, height included (the next issue moves them).
+The plan is planar (supports at z = 0, the CoM at the walking height above them): the
+heights of the ground are the landing phase's business (:mod:`walking.landing`).
 """
 
 from __future__ import annotations
@@ -72,14 +73,15 @@ class WalkPlanner:
     ) -> None:
         """Plan from both feet on the ground at ``t``."""
         self.command(command)
+        # The plan is planar: its supports lie at z = 0 and its CoM at the walking height
+        # above that; the walking controller adds the heights the feet felt.
         left, right = planar(T_world_left), planar(T_world_right)
-        left[2, 3], right[2, 3] = T_world_left[2, 3], T_world_right[2, 3]
         footsteps = self.footsteps_planner.plan(placo.HumanoidRobot_Side.left, left, right)
         supports = placo.FootstepsPlanner.make_supports(
             footsteps, t, True, self.parameters.has_double_support(), True
         )
         com = 0.5 * (left[:3, 3] + right[:3, 3])
-        com[2] += self.gait.com_height
+        com[2] = self.gait.com_height
         self.trajectory = self.generator.plan(supports, com, t)
         self._last_replan = t
 

@@ -1,0 +1,114 @@
+"""Crossing rates of single unknown steps over the phase of the gait at the edge.
+
+A blind walker cannot choose where its feet meet an edge, and whether a course is crossed
+depends on it (which foot straddles the edge, and how far). This sweep moves the step by
+2.5 cm at a time over one 0.2 m stride (8 positions from 1.0 m) and walks each course with
+each landing mode and foot; it prints the crossing rate, the largest touchdown force and
+the worst felt-height error.
+
+    python benchmarks/bench_unknown_steps.py [--terrain step-up,step-down]
+        [--heights 0.04] [--landing pi,off] [--feet pcfs] [--workers 2] [--json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+DISTANCES = [1.0 + 0.025 * i for i in range(8)]
+
+
+def episode(args: tuple) -> dict:
+    terrain, height, landing, feet, distance = args
+    from biped.episodes import run_walk
+    from biped.terrain import make_terrain
+    from walking import WalkCommand
+
+    course = make_terrain(terrain, height, distance=distance)
+    result = run_walk(
+        WalkCommand(0.2),
+        duration=1.0 + course.goal_x / 0.12,
+        terrain=course,
+        landing=landing,
+        feet=feet,
+    )
+    return {
+        "terrain": terrain,
+        "height_m": height,
+        "landing": landing,
+        "feet": feet,
+        "distance_m": distance,
+        "crossed": result.crossed,
+        "fall_time_s": result.fall_time_s,
+        "peak_impact_N": result.peak_impact_N,
+        "max_landing_height_error_m": result.max_landing_height_error_m,
+        "waited_s": result.waited_s,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--terrain", default="step-up,step-down")
+    parser.add_argument("--heights", default="0.04")
+    parser.add_argument("--landing", default="pi,off")
+    parser.add_argument("--feet", default="pcfs")
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args()
+    tasks = [
+        (terrain, float(h), landing, feet, d)
+        for terrain in args.terrain.split(",")
+        for h in args.heights.split(",")
+        for landing in args.landing.split(",")
+        for feet in args.feet.split(",")
+        for d in DISTANCES
+    ]
+    start = time.perf_counter()
+    with ProcessPoolExecutor(args.workers) as pool:
+        rows = list(pool.map(episode, tasks))
+    groups: dict[tuple, list[dict]] = {}
+    for row in rows:
+        key = (row["terrain"], row["height_m"], row["landing"], row["feet"])
+        groups.setdefault(key, []).append(row)
+    summary = []
+    for (terrain, h, landing, feet), group in groups.items():
+        peaks = [r["peak_impact_N"] for r in group if r["peak_impact_N"] is not None]
+        errors = [
+            r["max_landing_height_error_m"]
+            for r in group
+            if r["crossed"] and r["max_landing_height_error_m"] is not None
+        ]
+        summary.append(
+            {
+                "terrain": terrain,
+                "height_m": h,
+                "landing": landing,
+                "feet": feet,
+                "crossed": sum(r["crossed"] for r in group),
+                "positions": len(group),
+                "crossed_at_m": [r["distance_m"] for r in group if r["crossed"]],
+                "median_peak_impact_N": sorted(peaks)[len(peaks) // 2] if peaks else None,
+                "max_felt_height_error_when_crossed_m": max(errors) if errors else None,
+            }
+        )
+    wall = time.perf_counter() - start
+    if args.json:
+        print(json.dumps({"wall_time_s": wall, "conditions": summary, "episodes": rows}))
+        return
+    print(f"{'terrain':10s} {'h [m]':>6s} {'landing':8s} {'feet':5s} crossed  peak [N]  felt err")
+    for s in summary:
+        peak = s["median_peak_impact_N"]
+        err = s["max_felt_height_error_when_crossed_m"]
+        print(
+            f"{s['terrain']:10s} {s['height_m']:6.3f} {s['landing']:8s} {s['feet']:5s} "
+            f"{s['crossed']}/{s['positions']}      "
+            f"{'-' if peak is None else f'{peak:7.0f}'}  "
+            f"{'-' if err is None else f'{1e3 * err:.1f} mm'}"
+        )
+    print(f"wall time {wall:.0f} s")
+
+
+if __name__ == "__main__":
+    main()

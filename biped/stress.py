@@ -1,0 +1,960 @@
+"""Terrain stress-test campaigns: a grid of conditions times seeded episodes, on dask.
+
+A campaign runs every condition (terrain x step height x landing controller x feet x
+sensor noise) for the seeds ``0 .. episodes-1`` on a ``dask.distributed`` cluster (a local
+one started here, or an existing scheduler) and appends each finished episode at once to
+``results.jsonl`` in the output folder (one JSON object a line, flushed and fsync'd), so a
+crash loses nothing that finished and ``resume=True`` runs only the missing episodes.
+
+Everything in a row but its ``wall_clock`` entry is deterministic: the same seeds give the
+same rows. An episode that diverges is a failed episode (cause ``"diverged"``); an episode
+function that raises is a runner error, counted in ``failed_to_run`` and not written, so a
+resume retries it. A worker that dies has its episodes rerun elsewhere by dask; rows are
+deduplicated on their (condition, seed) key when written.
+
+The summary (``summary.json``, ``summary.md``) gives per condition the success rate with its
+Wilson score interval, the median peak impact and the failure causes; ``success_rate.png``
+plots the success rate against the step height.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import datetime
+import itertools
+import json
+import math
+import os
+import platform
+import socket
+import statistics
+import sys
+import time
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import IO, Any, NamedTuple
+
+from biped.errors import BipedError
+from pcfs.clitools import EXIT_USAGE, UsageParser, json_ready
+from pcfs.errors import InvalidParameterError, PcfsError, check_finite
+
+__all__ = [
+    "FEET",
+    "LANDINGS",
+    "RESULTS_FILE",
+    "SUCCESS_OUTCOME",
+    "WALL_CLOCK_METRICS",
+    "Z95",
+    "CampaignProgress",
+    "CampaignSpec",
+    "Condition",
+    "EpisodeOutcome",
+    "add_stress_parser",
+    "classify",
+    "cmd_stress",
+    "load_results",
+    "local_cluster",
+    "main_for_tests",
+    "run_campaign",
+    "run_episode",
+    "summarize",
+    "wilson_interval",
+]
+
+#: Landing controllers a campaign may compare (``off``: no landing control).
+LANDINGS = ("pi", "pid", "compliance", "off")
+#: Feet a campaign may compare.
+FEET = ("pcfs", "rigid")
+#: The outcome that counts as a success.
+SUCCESS_OUTCOME = "crossed"
+#: z of a two-sided 95 % normal interval.
+Z95 = 1.959964
+#: Files written into the output folder.
+RESULTS_FILE = "results.jsonl"
+SUMMARY_JSON = "summary.json"
+SUMMARY_MD = "summary.md"
+PLOT_FILE = "success_rate.png"
+#: Metrics that depend on the wall clock: moved from ``metrics`` into ``wall_clock``.
+WALL_CLOCK_METRICS = frozenset({"wall_time_s", "rtf"})
+#: Environment of the local workers: one thread each, whatever the BLAS.
+_WORKER_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+#: Delay before a local cluster gives up on a dead worker's nanny (see _client).
+_LOST_WORKER_TIMEOUT = "3650 days"
+#: Runner errors listed in the summary (the count is always complete).
+_MAX_ERRORS_LISTED = 20
+
+
+# --------------------------------------------------------------------------- conditions
+
+
+@dataclass(frozen=True)
+class Condition:
+    """One cell of the campaign grid."""
+
+    terrain: str  # one of biped.terrain.TERRAINS
+    height: float  # step height, or largest foothold difference [m]
+    landing: str  # one of LANDINGS
+    feet: str  # one of FEET
+    noise: float  # sensor noise scale passed to run_course [-]
+
+    def key(self) -> str:
+        """A stable text key (floats by ``repr``, so a JSON round trip keeps it)."""
+        return (
+            f"terrain={self.terrain};height_m={float(self.height)!r};landing={self.landing};"
+            f"feet={self.feet};noise={float(self.noise)!r}"
+        )
+
+    def fields(self) -> dict[str, object]:
+        """The condition as the JSON fields of a results row or summary entry."""
+        return {
+            "terrain": self.terrain,
+            "height_m": float(self.height),
+            "landing": self.landing,
+            "feet": self.feet,
+            "noise": float(self.noise),
+        }
+
+    @classmethod
+    def from_fields(cls, row: Mapping[str, Any]) -> Condition:
+        """The condition of a results row (the inverse of :meth:`fields`)."""
+        return cls(
+            terrain=str(row["terrain"]),
+            height=float(row["height_m"]),
+            landing=str(row["landing"]),
+            feet=str(row["feet"]),
+            noise=float(row["noise"]),
+        )
+
+
+def _check_names(name: str, values: Sequence[str], allowed: Iterable[str]) -> tuple[str, ...]:
+    allowed = tuple(allowed)
+    values = tuple(values)
+    if not values:
+        raise InvalidParameterError(name, values, "at least one value")
+    for value in values:
+        if value not in allowed:
+            raise InvalidParameterError(name, value, f"one of {', '.join(allowed)}")
+    if len(set(values)) != len(values):
+        raise InvalidParameterError(name, ",".join(values), "distinct values")
+    return values
+
+
+def _check_levels(name: str, values: Sequence[float]) -> tuple[float, ...]:
+    values = tuple(values)
+    if not values:
+        raise InvalidParameterError(name, values, "at least one value")
+    out = []
+    for value in values:
+        value = check_finite(name, value)
+        if value < 0.0:
+            raise InvalidParameterError(name, value, ">= 0")
+        out.append(value)
+    if len(set(out)) != len(out):
+        raise InvalidParameterError(name, ",".join(map(repr, out)), "distinct values")
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class CampaignSpec:
+    """What a campaign runs: the grid of conditions and the seeds of each.
+
+    Raises:
+        InvalidParameterError: On an unknown name, a negative or non-finite level, a
+            repeated value, ``episodes < 1`` or ``duration <= 0``; the message names it.
+    """
+
+    heights: tuple[float, ...]  # step heights [m]
+    episodes: int = 20  # seeds 0 .. episodes-1 per condition
+    terrains: tuple[str, ...] = ("random-steps",)
+    landings: tuple[str, ...] = ("pi",)
+    feet: tuple[str, ...] = ("pcfs",)
+    noises: tuple[float, ...] = (0.0,)  # sensor noise levels (see Condition.noise)
+    duration: float | None = None  # simulated time per episode [s]; None: run_course's
+
+    def __post_init__(self) -> None:
+        from biped.terrain import TERRAINS
+
+        set_ = object.__setattr__  # frozen: normalise the fields once, here
+        set_(self, "terrains", _check_names("terrain", self.terrains, TERRAINS))
+        set_(self, "heights", _check_levels("step height [m]", self.heights))
+        set_(self, "landings", _check_names("landing", self.landings, LANDINGS))
+        set_(self, "feet", _check_names("feet", self.feet, FEET))
+        set_(self, "noises", _check_levels("noise", self.noises))
+        if isinstance(self.episodes, bool) or not isinstance(self.episodes, int):
+            raise InvalidParameterError("episodes", self.episodes, "an integer >= 1")
+        if self.episodes < 1:
+            raise InvalidParameterError("episodes", self.episodes, ">= 1")
+        if self.duration is not None:
+            duration = check_finite("duration [s]", self.duration)
+            if duration <= 0.0:
+                raise InvalidParameterError("duration [s]", duration, "> 0")
+            set_(self, "duration", duration)
+
+    def conditions(self) -> list[Condition]:
+        """The grid, terrain outermost and noise innermost."""
+        grid = itertools.product(self.terrains, self.heights, self.landings, self.feet, self.noises)
+        return [Condition(*cell) for cell in grid]
+
+    def tasks(self) -> list[tuple[Condition, int]]:
+        """Every (condition, seed) of the campaign."""
+        return [(c, seed) for c in self.conditions() for seed in range(self.episodes)]
+
+
+# --------------------------------------------------------------------------- episodes
+
+
+class EpisodeOutcome(NamedTuple):
+    """What an episode function returns."""
+
+    outcome: str  # "crossed" (success), "fell", "diverged", "not_crossed", ...
+    cause: str | None  # None on success, else why it failed
+    metrics: Mapping[str, object]  # JSON-ready figures of the episode
+
+
+#: ``episode_fn(condition, seed, duration)``: one episode, deterministic in its arguments.
+EpisodeFn = Callable[[Condition, int, float | None], EpisodeOutcome | tuple]
+
+
+def classify(result: Any) -> EpisodeOutcome:
+    """Outcome, cause and metrics of a :class:`biped.episodes.WalkResult` (or look-alike).
+
+    Diverged before fell (a diverged simulation also counts as fallen), fell before not
+    crossed; the rest crossed. The metrics are ``result.metrics()`` with
+    ``peak_impact_N`` added.
+    """
+    if result.diverged:
+        outcome = "diverged"
+    elif result.fell:
+        outcome = "fell"
+    elif not result.crossed:
+        outcome = "not_crossed"
+    else:
+        outcome = SUCCESS_OUTCOME
+    metrics = dict(result.metrics())
+    metrics["peak_impact_N"] = getattr(result, "peak_impact_N", None)
+    return EpisodeOutcome(outcome, None if outcome == SUCCESS_OUTCOME else outcome, metrics)
+
+
+def run_episode(condition: Condition, seed: int, duration: float | None) -> EpisodeOutcome:
+    """The real episode: :func:`biped.episodes.run_course` on ``condition``, classified."""
+    from biped.episodes import run_course
+
+    result = run_course(
+        condition.terrain,
+        condition.height,
+        seed,
+        landing=condition.landing,
+        feet=condition.feet,
+        noise=condition.noise,
+        duration=duration,
+    )
+    return classify(result)
+
+
+@lru_cache(maxsize=1)
+def _versions() -> dict[str, str | None]:
+    """Versions of what an episode ran on (looked up once per worker process)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    out: dict[str, str | None] = {}
+    for key, dist in (
+        ("pcfs_walking", "pcfs-walking"),
+        ("mujoco", "mujoco"),
+        ("numpy", "numpy"),
+        ("placo", "placo"),
+    ):
+        try:
+            out[key] = version(dist)
+        except PackageNotFoundError:
+            out[key] = None
+    out["python"] = platform.python_version()
+    return out
+
+
+def _plain(value: object) -> object:
+    """Numpy scalars and arrays, tuples and non-string keys made plain JSON values."""
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    if hasattr(value, "tolist") and not isinstance(value, str | bytes):
+        return _plain(value.tolist())  # numpy scalar or array
+    return value
+
+
+def _run_one(
+    fn_blob: bytes, condition: Condition, seed: int, duration: float | None
+) -> dict[str, object]:
+    """Run one episode on a worker; the results row, or ``{"error": message}``.
+
+    The episode function travels pickled by cloudpickle (so a module registered with
+    ``cloudpickle.register_pickle_by_value`` needs not be importable on the workers).
+    Exceptions are returned as text: a project exception need not survive pickling.
+    """
+    import cloudpickle
+
+    start = time.perf_counter()
+    try:
+        episode_fn = cloudpickle.loads(fn_blob)
+        value = episode_fn(condition, seed, duration)
+        outcome, cause, metrics = value
+        if not isinstance(outcome, str) or not outcome:
+            raise TypeError(f"outcome must be a non-empty string, got {outcome!r}")
+        if cause is not None and not isinstance(cause, str):
+            raise TypeError(f"cause must be None or a string, got {cause!r}")
+        if not isinstance(metrics, Mapping):
+            raise TypeError(f"metrics must be a mapping, got {type(metrics).__name__}")
+        metrics = _plain(metrics)
+    except Exception as error:  # a runner error: counted, not written, retried on resume
+        return {"error": f"{type(error).__name__}: {error}"}
+    wall_clock: dict[str, object] = {
+        "episode_s": time.perf_counter() - start,
+        "finished_at": datetime.datetime.now(datetime.UTC).isoformat(timespec="milliseconds"),
+        "worker": f"{socket.gethostname()}:{os.getpid()}",
+    }
+    for name in sorted(WALL_CLOCK_METRICS & set(metrics)):
+        wall_clock[name] = metrics.pop(name)
+    row = {
+        "key": condition.key(),
+        **condition.fields(),
+        "seed": int(seed),
+        "duration_s": duration,
+        "outcome": outcome,
+        "success": outcome == SUCCESS_OUTCOME,
+        "cause": cause,
+        "metrics": metrics,
+        "versions": _versions(),
+        "wall_clock": wall_clock,
+    }
+    return json_ready(row)  # type: ignore[return-value]
+
+
+# --------------------------------------------------------------------------- results file
+
+_ROW_KEYS = ("key", "terrain", "height_m", "landing", "feet", "noise", "seed", "success")
+
+
+def _parse_rows(data: bytes, path: Path) -> tuple[list[dict[str, Any]], int]:
+    """Rows of a results file, and the byte length of its complete lines.
+
+    A last line without its newline (a crash mid-write) is left out; any other line that
+    is not a results row raises :class:`BipedError` naming the line.
+    """
+    complete = data.rfind(b"\n") + 1
+    rows = []
+    for number, line in enumerate(data[:complete].splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            row = json.loads(line)
+        except ValueError:
+            raise BipedError(f"{path} line {number} is not JSON; fix or move the file") from None
+        if not isinstance(row, dict) or any(k not in row for k in _ROW_KEYS):
+            raise BipedError(f"{path} line {number} is not a results row (keys {_ROW_KEYS})")
+        rows.append(row)
+    return rows, complete
+
+
+def load_results(path: str | os.PathLike) -> list[dict[str, Any]]:
+    """The rows of a ``results.jsonl`` file, first row kept per (condition, seed) key.
+
+    Raises:
+        BipedError: A line (but a truncated last one) is not a results row.
+    """
+    path = Path(path)
+    if not path.exists():
+        return []
+    rows, _ = _parse_rows(path.read_bytes(), path)
+    return _dedupe(rows)
+
+
+def _dedupe(rows: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
+    seen: set[tuple[str, int]] = set()
+    out = []
+    for row in rows:
+        key = (row["key"], int(row["seed"]))
+        if key not in seen:
+            seen.add(key)
+            out.append(row)
+    return out
+
+
+class _ResultsWriter:
+    """Append-only ``results.jsonl``, locked against a second campaign, one fsync a row."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.file: IO[bytes] = open(path, "ab+")  # closed in close()
+        try:
+            import fcntl
+
+            fcntl.flock(self.file.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except ImportError:  # not POSIX: no lock
+            pass
+        except OSError:
+            self.file.close()
+            raise BipedError(f"{path} is being written by another campaign") from None
+        try:
+            self.file.seek(0)
+            rows, complete = _parse_rows(self.file.read(), path)
+            self.file.truncate(complete)  # drop a line cut short by a crash
+        except BaseException:
+            self.file.close()
+            raise
+        self.rows = _dedupe(rows)
+        self.keys = {(r["key"], int(r["seed"])) for r in self.rows}
+
+    def append(self, row: dict[str, Any]) -> bool:
+        """Write ``row`` unless its key is already there; True if written."""
+        key = (row["key"], int(row["seed"]))
+        if key in self.keys:
+            return False
+        line = json.dumps(row, sort_keys=True, allow_nan=False).encode() + b"\n"
+        self.file.write(line)
+        self.file.flush()
+        os.fsync(self.file.fileno())
+        self.keys.add(key)
+        self.rows.append(row)
+        return True
+
+    def close(self) -> None:
+        self.file.close()
+
+
+# --------------------------------------------------------------------------- statistics
+
+
+def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
+    """Wilson score interval of a success probability from ``successes`` out of ``n``.
+
+    Args:
+        successes: Number of successes, ``0 <= successes <= n``.
+        n: Number of trials, ``>= 1``.
+        z: Normal quantile (1.959964 for 95 %).
+
+    Raises:
+        InvalidParameterError: On ``n < 1``, ``successes`` outside ``[0, n]`` or ``z <= 0``.
+    """
+    if n < 1:
+        raise InvalidParameterError("trials n", n, ">= 1")
+    if not 0 <= successes <= n:
+        raise InvalidParameterError("successes", successes, f"in [0, {n}]")
+    z = check_finite("z", z)
+    if z <= 0.0:
+        raise InvalidParameterError("z", z, "> 0")
+    p = successes / n
+    z2 = z * z
+    denominator = 1.0 + z2 / n
+    center = (p + z2 / (2 * n)) / denominator
+    half = z / denominator * math.sqrt(p * (1.0 - p) / n + z2 / (4 * n * n))
+    low = 0.0 if successes == 0 else max(0.0, center - half)  # exact at the ends
+    high = 1.0 if successes == n else min(1.0, center + half)
+    return low, high
+
+
+def _condition_entry(condition: Condition, rows: list[dict[str, Any]]) -> dict[str, object]:
+    n = len(rows)
+    successes = sum(bool(r["success"]) for r in rows)
+    low, high = wilson_interval(successes, n) if n else (None, None)
+    impacts = [
+        r["metrics"]["peak_impact_N"]
+        for r in rows
+        if isinstance(r.get("metrics"), dict)
+        and isinstance(r["metrics"].get("peak_impact_N"), int | float)
+    ]
+    causes: dict[str, int] = {}
+    for r in rows:
+        if not r["success"]:
+            cause = r.get("cause") or r.get("outcome") or "unknown"
+            causes[cause] = causes.get(cause, 0) + 1
+    return {
+        **condition.fields(),
+        "episodes": n,
+        "successes": successes,
+        "success_rate": successes / n if n else None,
+        "ci95_low": low,
+        "ci95_high": high,
+        "median_peak_impact_N": float(statistics.median(impacts)) if impacts else None,
+        "failure_causes": dict(sorted(causes.items())),
+    }
+
+
+def summarize(
+    rows: Iterable[Mapping[str, Any]], conditions: Sequence[Condition] = ()
+) -> list[dict[str, object]]:
+    """One summary entry per condition: ``conditions`` in order, then any other in ``rows``.
+
+    Each entry holds the condition fields, ``episodes``, ``successes``, ``success_rate``,
+    ``ci95_low``/``ci95_high`` (Wilson, z = :data:`Z95`), ``median_peak_impact_N`` and
+    ``failure_causes`` (cause -> count). A condition without rows has ``None`` rates.
+    """
+    by_key: dict[str, list[dict[str, Any]]] = {}
+    found: dict[str, Condition] = {}
+    for row in rows:
+        by_key.setdefault(row["key"], []).append(dict(row))
+        found.setdefault(row["key"], Condition.from_fields(row))
+    order = list(dict.fromkeys(c.key() for c in conditions))
+    named = {c.key(): c for c in conditions}
+    extra = sorted(set(found) - set(order), key=lambda k: _sort_key(found[k]))
+    return [
+        _condition_entry(named.get(key) or found[key], by_key.get(key, [])) for key in order + extra
+    ]
+
+
+def _sort_key(c: Condition) -> tuple:
+    return (c.terrain, c.height, c.landing, c.feet, c.noise)
+
+
+def _markdown_table(entries: Sequence[Mapping[str, Any]]) -> str:
+    header = (
+        "| terrain | height [cm] | landing | feet | noise | episodes | successes "
+        "| success rate | 95 % CI (Wilson) | median peak impact [N] | failure causes |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n"
+    )
+    lines = []
+    for e in entries:
+        rate = "–" if e["success_rate"] is None else f"{100 * e['success_rate']:.0f} %"
+        ci = (
+            "–"
+            if e["ci95_low"] is None
+            else f"{100 * e['ci95_low']:.0f}–{100 * e['ci95_high']:.0f} %"
+        )
+        impact = "–" if e["median_peak_impact_N"] is None else f"{e['median_peak_impact_N']:.1f}"
+        causes = ", ".join(f"{k} {v}" for k, v in e["failure_causes"].items()) or "–"
+        lines.append(
+            f"| {e['terrain']} | {100 * e['height_m']:g} | {e['landing']} | {e['feet']} "
+            f"| {e['noise']:g} | {e['episodes']} | {e['successes']} | {rate} | {ci} "
+            f"| {impact} | {causes} |"
+        )
+    return header + "\n".join(lines) + "\n"
+
+
+def _plot(entries: Sequence[Mapping[str, Any]], path: Path) -> Path:
+    """Success rate against step height with Wilson bars, a line per landing/feet/noise."""
+    from matplotlib.figure import Figure  # no pyplot: no global backend to switch
+
+    terrains = list(dict.fromkeys(e["terrain"] for e in entries)) or ["(no episodes)"]
+    fig = Figure(figsize=(5.6 * len(terrains), 4.2), layout="constrained")
+    axes = fig.subplots(1, len(terrains), squeeze=False)[0]
+    for ax, terrain in zip(axes, terrains, strict=True):
+        lines: dict[tuple, list[Mapping[str, Any]]] = {}
+        for e in entries:
+            if e["terrain"] == terrain and e["episodes"]:
+                lines.setdefault((e["landing"], e["feet"], e["noise"]), []).append(e)
+        heights = sorted({100 * e["height_m"] for group in lines.values() for e in group})
+        gap = min((b - a for a, b in itertools.pairwise(heights)), default=1.0)
+        for i, ((landing, feet, noise), points) in enumerate(lines.items()):
+            points = sorted(points, key=lambda e: e["height_m"])
+            dodge = 0.04 * gap * (i - 0.5 * (len(lines) - 1))  # keep equal bars apart
+            x = [100 * e["height_m"] + dodge for e in points]
+            y = [e["success_rate"] for e in points]
+            yerr = [
+                [max(0.0, e["success_rate"] - e["ci95_low"]) for e in points],
+                [max(0.0, e["ci95_high"] - e["success_rate"]) for e in points],
+            ]
+            ax.errorbar(
+                x,
+                y,
+                yerr=yerr,
+                marker="o",
+                capsize=3,
+                label=f"{landing} / {feet} / noise {noise:g}",
+            )
+        ax.set_title(terrain)
+        ax.set_xlabel("step height [cm]")
+        ax.set_ylabel("success rate (95 % Wilson interval)")
+        ax.set_ylim(-0.03, 1.03)
+        ax.grid(alpha=0.3)
+        if lines:
+            ax.legend(fontsize=8, title="landing / feet / noise", title_fontsize=8)
+    fig.savefig(path, dpi=110)
+    return path
+
+
+# --------------------------------------------------------------------------- campaign
+
+
+@dataclass(frozen=True)
+class CampaignProgress:
+    """Where a running campaign stands (passed to the progress callback)."""
+
+    written: int  # rows written by this call
+    failed_to_run: int  # runner errors so far
+    total: int  # episodes this call runs
+    successes: int  # successful rows written by this call
+
+    @property
+    def done(self) -> int:
+        """Episodes finished one way or the other."""
+        return self.written + self.failed_to_run
+
+    @property
+    def success_rate(self) -> float | None:
+        """Successes over rows written (None before the first)."""
+        return self.successes / self.written if self.written else None
+
+
+class _ProgressBar:
+    """A one-line progress bar with the running success rate on stderr (tty only)."""
+
+    def __init__(self, enabled: bool) -> None:
+        self.enabled = enabled and sys.stderr.isatty()
+        self.shown = False
+
+    def __call__(self, p: CampaignProgress) -> None:
+        if not self.enabled or not p.total:
+            return
+        bar = "#" * int(30 * p.done / p.total)
+        rate = "–" if p.success_rate is None else f"{100 * p.success_rate:.0f} %"
+        failed = f", {p.failed_to_run} failed to run" if p.failed_to_run else ""
+        print(
+            f"\rstress [{bar:<30s}] {p.done}/{p.total} success {rate}{failed}   ",
+            end="",
+            file=sys.stderr,
+            flush=True,
+        )
+        self.shown = True
+
+    def close(self) -> None:
+        if self.shown:
+            print(file=sys.stderr)
+            self.shown = False
+
+
+@contextlib.contextmanager
+def local_cluster(workers: int) -> Iterator[Any]:
+    """A dask ``LocalCluster`` of ``workers`` processes, one thread each, as campaigns use.
+
+    The workers run with ``OMP_NUM_THREADS=1`` (and MKL, OpenBLAS); their nannies restart
+    a worker that dies. Yields the cluster; closes it on exit.
+    """
+    import logging
+
+    import dask
+    from distributed import LocalCluster
+
+    # The cluster's own clean-up of a "lost" worker (after lost-worker-timeout, 15 s by
+    # default) can close a nanny for good when it fires while a later death is being
+    # restarted; with every nanny gone a campaign would wait for ever. The nannies do
+    # restart dead workers, so put it off past any campaign.
+    with (
+        dask.config.set({"distributed.deploy.lost-worker-timeout": _LOST_WORKER_TIMEOUT}),
+        LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",  # any free port (the scheduler serves HTTP anyway)
+            silence_logs=logging.ERROR,
+            env=_WORKER_ENV,
+        ) as cluster,
+    ):
+        yield cluster
+
+
+@contextlib.contextmanager
+def _client(workers: int | None, scheduler: str | None, n_tasks: int):
+    """A dask client: on ``scheduler``, or on a local cluster of ``workers`` processes."""
+    from distributed import Client
+
+    if scheduler is not None:
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError, ValueError) as error:
+            raise BipedError(f"cannot connect to --scheduler {scheduler!r}: {error}") from None
+        with client:
+            yield client, f"scheduler {scheduler}"
+        return
+    n = max(1, min(int(workers), n_tasks))
+    with local_cluster(n) as cluster, Client(cluster) as client:
+        client.register_plugin(_ignore_interrupts_plugin(), name="biped-stress-no-sigint")
+        yield client, f"local cluster, {n} worker processes"
+
+
+def _ignore_interrupts_plugin() -> Any:
+    """A worker plugin: local workers ignore Ctrl-C (this process stops them, quietly)."""
+    from distributed import WorkerPlugin
+
+    class IgnoreInterrupts(WorkerPlugin):  # pickled by value: distributed stays unimported
+        def setup(self, worker: Any) -> None:
+            import signal
+            import threading
+
+            if threading.current_thread() is threading.main_thread():
+                signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    return IgnoreInterrupts()
+
+
+def _default_workers() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+def run_campaign(
+    spec: CampaignSpec,
+    out_dir: str | os.PathLike,
+    *,
+    resume: bool = False,
+    episode_fn: EpisodeFn = run_episode,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: Callable[[CampaignProgress], None] | None = None,
+) -> dict[str, object]:
+    """Run the campaign's missing episodes on dask; write results, summary and plot.
+
+    Args:
+        spec: The grid and the seeds.
+        out_dir: Output folder (created): ``results.jsonl``, ``summary.json``,
+            ``summary.md``, ``success_rate.png``.
+        resume: Run only the (condition, seed) keys missing from ``results.jsonl``;
+            without it an existing non-empty results file is an error.
+        episode_fn: ``episode_fn(condition, seed, duration) -> (outcome, cause, metrics)``,
+            deterministic; pickled by cloudpickle for the workers.
+        workers: Processes of the local cluster (one thread each; default: the CPUs
+            available, at most one per episode). Not with ``scheduler``.
+        scheduler: Address of an existing dask scheduler (``tcp://host:8786``).
+        progress: Called with a :class:`CampaignProgress` after each finished episode.
+
+    Returns:
+        The summary (also written to ``summary.json``): ``episodes_total`` (rows in the
+        results file), ``episodes_run`` (rows written by this call), ``failed_to_run``
+        (runner errors: the episode function raised or its worker kept dying; not
+        written, so a resume retries them), ``errors`` (the first few), the paths
+        ``results``, ``summary_json``, ``summary_md``, ``plot``, ``executor``,
+        ``campaign_wall_time_s``, and ``conditions`` (see :func:`summarize`).
+
+    Raises:
+        InvalidParameterError: ``workers < 1``, or both ``workers`` and ``scheduler``.
+        BipedError: The results file exists and is not empty but ``resume`` is False, it
+            holds episodes of another ``duration``, another campaign is writing it, or
+            the scheduler cannot be reached.
+    """
+    if workers is not None and scheduler is not None:
+        raise InvalidParameterError("workers", workers, "left out when a scheduler is given")
+    if workers is not None and (isinstance(workers, bool) or int(workers) != workers):
+        raise InvalidParameterError("workers", workers, "an integer >= 1")
+    if workers is not None and workers < 1:
+        raise InvalidParameterError("workers", workers, ">= 1")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    results = out / RESULTS_FILE
+    if not resume and results.exists() and results.stat().st_size > 0:
+        raise BipedError(
+            f"{results} already holds results; use --resume to run only the missing "
+            "episodes, or another --out"
+        )
+    started = time.perf_counter()
+    writer = _ResultsWriter(results)
+    try:
+        durations = {r.get("duration_s") for r in writer.rows}
+        if durations - {spec.duration}:
+            raise BipedError(
+                f"{results} holds episodes of duration {sorted(map(str, durations))} s; "
+                f"this campaign asks for {spec.duration} (use the same --duration or "
+                "another --out)"
+            )
+        missing = [(c, s) for c, s in spec.tasks() if (c.key(), s) not in writer.keys]
+        written = successes = failed = 0
+        errors: list[dict[str, object]] = []
+        executor = "nothing to run"
+        if missing:
+            import cloudpickle
+            from distributed import as_completed
+
+            fn_blob = cloudpickle.dumps(episode_fn)
+            n_workers = _default_workers() if workers is None and scheduler is None else workers
+            with _client(n_workers, scheduler, len(missing)) as (client, executor):
+                futures = {
+                    client.submit(_run_one, fn_blob, c, s, spec.duration, pure=False): (c, s)
+                    for c, s in missing
+                }
+                # Results are fetched as each episode ends (with_results): a finished row
+                # is not left on a worker that may die before it is gathered.
+                done = as_completed(futures, with_results=True, raise_errors=False)
+                for future, row in done:
+                    condition, seed = futures.pop(future)
+                    if future.status == "finished":
+                        error = row.get("error") if "key" not in row else None
+                    elif future.status == "error":  # e.g. KilledWorker: it kept dying
+                        exception = future.exception()
+                        error = f"{type(exception).__name__}: {exception}"
+                    else:
+                        error = f"episode {future.status}"  # e.g. the scheduler restarted
+                    future.release()  # forget it: a lost worker must not recompute it
+                    if error is not None:
+                        failed += 1
+                        if len(errors) < _MAX_ERRORS_LISTED:
+                            errors.append({"key": condition.key(), "seed": seed, "error": error})
+                    elif writer.append(row):
+                        written += 1
+                        successes += bool(row["success"])
+                    if progress is not None:
+                        progress(CampaignProgress(written, failed, len(missing), successes))
+        rows = list(writer.rows)
+    finally:
+        writer.close()
+    entries = summarize(rows, spec.conditions())
+    summary: dict[str, object] = {
+        "out": str(out.resolve()),
+        "results": str(results.resolve()),
+        "summary_json": str((out / SUMMARY_JSON).resolve()),
+        "summary_md": str((out / SUMMARY_MD).resolve()),
+        "plot": str((out / PLOT_FILE).resolve()),
+        "episodes_total": len(rows),
+        "episodes_run": written,
+        "failed_to_run": failed,
+        "errors": errors,
+        "episodes_per_condition": spec.episodes,
+        "duration_s": spec.duration,
+        "executor": executor,
+        "campaign_wall_time_s": time.perf_counter() - started,
+        "conditions": entries,
+    }
+    summary = json_ready(summary)  # type: ignore[assignment]
+    (out / SUMMARY_JSON).write_text(json.dumps(summary, indent=2) + "\n")
+    (out / SUMMARY_MD).write_text(_markdown_table(entries))
+    _plot(entries, out / PLOT_FILE)
+    return summary
+
+
+# --------------------------------------------------------------------------- command line
+
+
+def _name_list(text: str) -> list[str]:
+    items = [item.strip() for item in text.split(",")]
+    if any(not item for item in items):
+        raise argparse.ArgumentTypeError(f"empty name in {text!r}")
+    return items
+
+
+def _float_list(text: str) -> list[float]:
+    out = []
+    for item in text.split(","):
+        try:
+            out.append(float(item))
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not a number: {item.strip()!r}") from None
+    return out
+
+
+def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
+    """Add ``stress`` to the ``biped`` sub-commands (``parser.add_subparsers(...)``)."""
+    p = subparsers.add_parser(
+        "stress", help="terrain stress-test campaign on dask.distributed (seeded episodes)"
+    )
+    p.add_argument(
+        "--terrain",
+        type=_name_list,
+        default=["random-steps"],
+        help="terrain(s), comma-separated (flat, step-up, step-down, stairs, random-steps)",
+    )
+    p.add_argument(
+        "--heights",
+        type=_float_list,
+        default=[0.01, 0.02, 0.04, 0.06],
+        help="step heights, comma-separated [m]",
+    )
+    p.add_argument("--episodes", type=int, default=20, help="seeds 0..N-1 per condition")
+    p.add_argument(
+        "--landing", type=_name_list, default=["pi"], help=f"comma-separated: {', '.join(LANDINGS)}"
+    )
+    p.add_argument(
+        "--feet", type=_name_list, default=["pcfs"], help=f"comma-separated: {', '.join(FEET)}"
+    )
+    p.add_argument(
+        "--noise", type=_float_list, default=[0.0], help="sensor noise levels, comma-separated"
+    )
+    where = p.add_mutually_exclusive_group()
+    where.add_argument(
+        "--workers", type=int, help="local worker processes, one thread each (default: CPUs)"
+    )
+    where.add_argument("--scheduler", metavar="ADDRESS", help="existing dask scheduler")
+    p.add_argument("--duration", type=float, help="simulated time per episode [s]")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.add_argument("--resume", action="store_true", help="run only the episodes missing from DIR")
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.set_defaults(func=cmd_stress, episode_fn=run_episode)
+    return p
+
+
+def cmd_stress(args: argparse.Namespace) -> int:
+    """Run ``biped stress``; 0, or 1 if some episodes failed to run (rerun with --resume).
+
+    Raises:
+        PcfsError: A user mistake (the caller prints it as one line and exits 2).
+    """
+    spec = CampaignSpec(
+        heights=tuple(args.heights),
+        episodes=args.episodes,
+        terrains=tuple(args.terrain),
+        landings=tuple(args.landing),
+        feet=tuple(args.feet),
+        noises=tuple(args.noise),
+        duration=args.duration,
+    )
+    bar = _ProgressBar(not args.json)
+    try:
+        summary = run_campaign(
+            spec,
+            args.out,
+            resume=args.resume,
+            episode_fn=args.episode_fn,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            progress=bar,
+        )
+    except KeyboardInterrupt:
+        bar.close()
+        print(
+            f"biped stress: interrupted; finished episodes are kept in "
+            f"{Path(args.out) / RESULTS_FILE}, rerun with --resume",
+            file=sys.stderr,
+        )
+        return 130
+    finally:
+        bar.close()
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(Path(summary["summary_md"]).read_text(), end="")
+        print(
+            f"{summary['episodes_run']} episodes run, {summary['episodes_total']} in "
+            f"{summary['results']}"
+        )
+        print(f"summary: {summary['summary_json']}, plot: {summary['plot']}")
+    if summary["failed_to_run"]:
+        first = summary["errors"][0]
+        print(
+            f"biped stress: {summary['failed_to_run']} episodes failed to run (first: "
+            f"{first['key']} seed {first['seed']}: {first['error']}); rerun with --resume",
+            file=sys.stderr,
+        )
+        return 1
+    return 0
+
+
+def main_for_tests(argv: Sequence[str], episode_fn: EpisodeFn | None = None) -> int:
+    """``biped stress ARGV`` as the ``biped`` command runs it, with an episode function.
+
+    Returns the exit code (2 on a user mistake, printed as one line on stderr).
+    """
+    parser = UsageParser(prog="biped")
+    add_stress_parser(
+        parser.add_subparsers(dest="command", required=True, parser_class=UsageParser)
+    )
+    try:
+        args = parser.parse_args(["stress", *argv])
+    except SystemExit as exit_:
+        return int(exit_.code or 0)
+    if episode_fn is not None:
+        args.episode_fn = episode_fn
+    try:
+        return args.func(args)
+    except (PcfsError, OSError) as error:
+        print(f"biped stress: error: {error}", file=sys.stderr)
+        return EXIT_USAGE

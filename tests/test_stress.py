@@ -1,0 +1,462 @@
+"""``biped stress``: campaign grid, results file, faults on a local dask cluster, summary."""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+import os
+import sys
+import time
+from pathlib import Path
+from types import SimpleNamespace
+
+import cloudpickle
+import numpy as np
+import pytest
+
+from biped.errors import BipedError
+from biped.stress import (
+    RESULTS_FILE,
+    Z95,
+    CampaignSpec,
+    Condition,
+    EpisodeOutcome,
+    classify,
+    load_results,
+    local_cluster,
+    main_for_tests,
+    run_campaign,
+    summarize,
+    wilson_interval,
+)
+from pcfs.errors import InvalidParameterError
+
+distributed = pytest.importorskip("distributed")
+
+# The episode functions below travel to the dask workers by value.
+cloudpickle.register_pickle_by_value(sys.modules[__name__])
+
+
+# --------------------------------------------------------------------------- test doubles
+
+
+def fake_episode(condition, seed, duration):
+    """Deterministic in (condition, seed): higher steps fail more often."""
+    rng = np.random.default_rng([seed, int(round(1e4 * condition.height))])
+    u = rng.uniform()
+    if u < 10 * condition.height:
+        outcome = "fell"
+    elif u > 0.95:
+        outcome = "not_crossed"
+    else:
+        outcome = "crossed"
+    metrics = {
+        "peak_impact_N": float(100 + 1000 * condition.height + rng.normal()),
+        "steps": np.int64(seed + 3),
+        "wall_time_s": float(rng.uniform()) + os.getpid(),  # wall clock: kept aside
+        "rtf": 1.0 / (1 + os.getpid()),
+    }
+    return EpisodeOutcome(outcome, None if outcome == "crossed" else outcome, metrics)
+
+
+def diverging_episode(condition, seed, duration):
+    """Seeds 1 and 3 diverge (MuJoCo NaN), the rest cross."""
+    result = SimpleNamespace(
+        diverged=seed in (1, 3),
+        fell=seed in (1, 3),
+        crossed=seed not in (1, 3),
+        peak_impact_N=None if seed in (1, 3) else 50.0 + seed,
+        metrics=lambda: {"sim_time_s": 2.0, "wall_time_s": 0.1, "rtf": 20.0},
+    )
+    return classify(result)
+
+
+def raising_episode(condition, seed, duration):
+    """Seed 2 is a runner error (the episode function raises)."""
+    if seed == 2:
+        raise InvalidParameterError("thing", seed, "not 2")
+    return fake_episode(condition, seed, duration)
+
+
+def dies_once_episode(marker_dir, condition, seed, duration):
+    """Kills its own worker process the first time it runs seed 1 or 4."""
+    marker = Path(marker_dir) / f"died-{seed}"
+    if seed in (1, 4) and not marker.exists():
+        marker.touch()
+        time.sleep(0.2)  # dies mid-episode, as a segfault or the OOM killer would
+        os._exit(17)
+    return fake_episode(condition, seed, duration)
+
+
+def always_dies_episode(condition, seed, duration):
+    os._exit(3)
+
+
+# --------------------------------------------------------------------------- fixtures
+
+
+@pytest.fixture(scope="module")
+def scheduler():
+    """A local cluster of 2 worker processes, one thread each, for the whole module."""
+    with local_cluster(2) as cluster:
+        yield cluster.scheduler_address
+
+
+SPEC = CampaignSpec(heights=(0.0, 0.04), episodes=6, landings=("pi", "off"))
+
+
+def rows_of(path):
+    return {(r["key"], r["seed"]): r for r in load_results(Path(path) / RESULTS_FILE)}
+
+
+def without_wall_clock(rows):
+    return {k: {f: v for f, v in r.items() if f != "wall_clock"} for k, r in rows.items()}
+
+
+# --------------------------------------------------------------------------- statistics
+
+
+def test_wilson_interval_hand_value():
+    low, high = wilson_interval(8, 10, 1.96)
+    assert low == pytest.approx(0.4902, abs=1e-4) and high == pytest.approx(0.9433, abs=1e-4)
+
+
+@pytest.mark.parametrize("successes, n", [(0, 1), (0, 20), (7, 20), (19, 20), (20, 20), (3, 7)])
+def test_wilson_interval_is_the_score_test_inversion(successes, n):
+    # Independent route: the bounds are the p where (phat - p)^2 = z^2 p (1 - p) / n.
+    phat, z2 = successes / n, Z95**2
+    roots = np.sort(np.roots([1 + z2 / n, -(2 * phat + z2 / n), phat**2]).real)
+    low, high = wilson_interval(successes, n)
+    assert low == pytest.approx(roots[0], abs=1e-9) and high == pytest.approx(roots[1], abs=1e-9)
+    assert 0.0 <= low <= phat <= high <= 1.0
+
+
+@pytest.mark.parametrize("successes, n", [(0, 0), (3, 2), (-1, 5)])
+def test_wilson_interval_rejects_bad_counts(successes, n):
+    with pytest.raises(InvalidParameterError):
+        wilson_interval(successes, n)
+
+
+# --------------------------------------------------------------------------- spec, classify
+
+
+def test_grid_and_keys():
+    spec = CampaignSpec(
+        heights=(0.01, 0.02), episodes=3, landings=("pi", "off"), feet=("pcfs", "rigid")
+    )
+    conditions = spec.conditions()
+    assert len(conditions) == 8 and len(spec.tasks()) == 24
+    assert len({c.key() for c in conditions}) == 8
+    c = conditions[0]
+    assert Condition.from_fields(json.loads(json.dumps(c.fields()))).key() == c.key()
+
+
+@pytest.mark.parametrize(
+    "kwargs, fragment",
+    [
+        ({"heights": (0.01, -0.02)}, "-0.02"),
+        ({"heights": (float("nan"),)}, "nan"),
+        ({"heights": ()}, "step height"),
+        ({"heights": (0.01,), "episodes": 0}, "episodes"),
+        ({"heights": (0.01,), "landings": ("pi", "magic")}, "magic"),
+        ({"heights": (0.01,), "feet": ("wheels",)}, "wheels"),
+        ({"heights": (0.01,), "terrains": ("lava",)}, "lava"),
+        ({"heights": (0.01, 0.01)}, "distinct"),
+        ({"heights": (0.01,), "duration": 0.0}, "duration"),
+    ],
+)
+def test_spec_names_the_bad_value(kwargs, fragment):
+    with pytest.raises(InvalidParameterError, match=fragment):
+        CampaignSpec(**kwargs)
+
+
+@pytest.mark.parametrize(
+    "diverged, fell, crossed, outcome",
+    [
+        (True, True, False, "diverged"),
+        (True, False, True, "diverged"),
+        (False, True, True, "fell"),
+        (False, False, False, "not_crossed"),
+        (False, False, True, "crossed"),
+    ],
+)
+def test_classify(diverged, fell, crossed, outcome):
+    result = SimpleNamespace(
+        diverged=diverged,
+        fell=fell,
+        crossed=crossed,
+        peak_impact_N=42.0,
+        metrics=lambda: {"steps": 7},
+    )
+    got = classify(result)
+    assert got.outcome == outcome
+    assert got.cause == (None if outcome == "crossed" else outcome)
+    assert got.metrics == {"steps": 7, "peak_impact_N": 42.0}
+
+
+def test_summary_entries():
+    c = Condition("random-steps", 0.02, "pi", "pcfs", 0.0)
+    rows = [
+        {
+            "key": c.key(),
+            **c.fields(),
+            "seed": s,
+            "success": s < 8,
+            "outcome": "crossed" if s < 8 else "fell",
+            "cause": None if s < 8 else "fell",
+            "metrics": {"peak_impact_N": float(s)},
+        }
+        for s in range(10)
+    ]
+    other = Condition("random-steps", 0.06, "pi", "pcfs", 0.0)
+    (entry, empty) = summarize(rows, [c, other])
+    assert entry["episodes"] == 10 and entry["successes"] == 8 and entry["success_rate"] == 0.8
+    assert (entry["ci95_low"], entry["ci95_high"]) == wilson_interval(8, 10)
+    assert entry["median_peak_impact_N"] == 4.5
+    assert entry["failure_causes"] == {"fell": 2}
+    assert empty["episodes"] == 0 and empty["success_rate"] is None
+
+
+# --------------------------------------------------------------------------- campaigns
+
+
+def test_campaign_rows_summary_and_determinism(tmp_path, scheduler):
+    first = run_campaign(SPEC, tmp_path / "a", episode_fn=fake_episode, scheduler=scheduler)
+    second = run_campaign(SPEC, tmp_path / "b", episode_fn=fake_episode, scheduler=scheduler)
+    assert first["episodes_total"] == first["episodes_run"] == 24 and first["failed_to_run"] == 0
+    assert second["conditions"] == first["conditions"]
+    a, b = rows_of(tmp_path / "a"), rows_of(tmp_path / "b")
+    assert len(a) == 24 and a.keys() == b.keys()
+    assert without_wall_clock(a) == without_wall_clock(b)
+    row = next(iter(a.values()))
+    assert {"wall_time_s", "rtf", "episode_s", "finished_at", "worker"} <= row["wall_clock"].keys()
+    assert "wall_time_s" not in row["metrics"] and row["metrics"]["steps"] == row["seed"] + 3
+    assert row["versions"]["python"] and row["versions"]["mujoco"] and row["versions"]["placo"]
+    assert len(first["conditions"]) == 4
+    assert sum(e["episodes"] for e in first["conditions"]) == 24
+    for e in first["conditions"]:
+        assert e["ci95_low"] <= e["success_rate"] <= e["ci95_high"]
+    on_disk = json.loads(Path(first["summary_json"]).read_text())
+    assert on_disk["conditions"] == first["conditions"]
+    assert Path(first["plot"]).stat().st_size > 1000
+    assert Path(first["summary_md"]).read_text().count("\n") == 2 + 4
+
+
+def test_diverged_episodes_are_failed_rows_not_a_crash(tmp_path, scheduler):
+    spec = CampaignSpec(heights=(0.02,), episodes=5)
+    summary = run_campaign(spec, tmp_path, episode_fn=diverging_episode, scheduler=scheduler)
+    assert summary["failed_to_run"] == 0 and summary["episodes_total"] == 5
+    rows = rows_of(tmp_path)
+    diverged = sorted(r["seed"] for r in rows.values() if r["outcome"] == "diverged")
+    assert diverged == [1, 3]
+    assert all(
+        r["cause"] == "diverged" and not r["success"] for r in rows.values() if r["seed"] in (1, 3)
+    )
+    (entry,) = summary["conditions"]
+    assert entry["failure_causes"] == {"diverged": 2} and entry["median_peak_impact_N"] == 52.0
+
+
+def test_raising_episode_is_not_written_and_resume_retries_it(tmp_path, scheduler):
+    spec = CampaignSpec(heights=(0.02,), episodes=4)
+    summary = run_campaign(spec, tmp_path, episode_fn=raising_episode, scheduler=scheduler)
+    assert summary["failed_to_run"] == 1 and summary["episodes_total"] == 3
+    (error,) = summary["errors"]
+    assert error["seed"] == 2 and "InvalidParameterError" in error["error"]
+    assert sorted(seed for _, seed in rows_of(tmp_path)) == [0, 1, 3]
+    again = run_campaign(spec, tmp_path, resume=True, episode_fn=fake_episode, scheduler=scheduler)
+    assert again["episodes_run"] == 1 and again["failed_to_run"] == 0
+    assert again["episodes_total"] == 4
+
+
+def test_killed_worker_loses_and_doubles_nothing(tmp_path, scheduler):
+    spec = CampaignSpec(heights=(0.02,), episodes=6)
+    markers = tmp_path / "markers"
+    markers.mkdir()
+    episode = functools.partial(dies_once_episode, str(markers))
+    summary = run_campaign(spec, tmp_path / "out", episode_fn=episode, scheduler=scheduler)
+    assert sorted(p.name for p in markers.iterdir()) == ["died-1", "died-4"]  # it did die
+    assert summary["failed_to_run"] == 0 and summary["episodes_run"] == 6, summary["errors"]
+    lines = (tmp_path / "out" / RESULTS_FILE).read_text().splitlines()
+    assert sorted(json.loads(line)["seed"] for line in lines) == list(range(6))
+    reference = run_campaign(spec, tmp_path / "ref", episode_fn=fake_episode, scheduler=scheduler)
+    assert reference["conditions"] == summary["conditions"]
+
+
+def test_episode_that_always_kills_its_worker_fails_to_run(tmp_path, scheduler):
+    spec = CampaignSpec(heights=(0.02,), episodes=1)
+    summary = run_campaign(spec, tmp_path, episode_fn=always_dies_episode, scheduler=scheduler)
+    assert summary["failed_to_run"] == 1 and summary["episodes_total"] == 0
+    assert "KilledWorker" in summary["errors"][0]["error"]
+
+
+def test_resume_runs_only_missing_and_survives_a_torn_line(tmp_path, scheduler):
+    small = CampaignSpec(heights=(0.0, 0.04), episodes=2, landings=("pi", "off"))
+    run_campaign(small, tmp_path, episode_fn=fake_episode, scheduler=scheduler)
+    before = rows_of(tmp_path)
+    with open(tmp_path / RESULTS_FILE, "ab") as f:  # a crash in the middle of a row
+        f.write(b'{"key": "terrain=random-steps;hei')
+    summary = run_campaign(
+        SPEC, tmp_path, resume=True, episode_fn=fake_episode, scheduler=scheduler
+    )
+    assert summary["episodes_run"] == 24 - 8 and summary["episodes_total"] == 24
+    after = rows_of(tmp_path)
+    assert all(after[k] == row for k, row in before.items())  # finished rows untouched
+    lines = (tmp_path / RESULTS_FILE).read_bytes().splitlines()
+    assert len(lines) == 24 and all(json.loads(line) for line in lines)
+    nothing = run_campaign(SPEC, tmp_path, resume=True, episode_fn=always_dies_episode)
+    assert nothing["episodes_run"] == 0 and nothing["executor"] == "nothing to run"
+    assert nothing["episodes_total"] == 24 and nothing["conditions"] == summary["conditions"]
+
+
+def test_existing_results_without_resume_are_kept(tmp_path, scheduler):
+    spec = CampaignSpec(heights=(0.02,), episodes=2)
+    run_campaign(spec, tmp_path, episode_fn=fake_episode, scheduler=scheduler)
+    before = (tmp_path / RESULTS_FILE).read_bytes()
+    with pytest.raises(BipedError, match="--resume"):
+        run_campaign(spec, tmp_path, episode_fn=fake_episode, scheduler=scheduler)
+    longer = CampaignSpec(heights=(0.02,), episodes=2, duration=3.0)
+    with pytest.raises(BipedError, match="duration"):
+        run_campaign(longer, tmp_path, resume=True, episode_fn=fake_episode, scheduler=scheduler)
+    assert (tmp_path / RESULTS_FILE).read_bytes() == before
+
+
+def test_a_corrupt_results_line_is_named(tmp_path):
+    spec = CampaignSpec(heights=(0.02,), episodes=2)
+    (tmp_path / RESULTS_FILE).write_text("not json\n{}\n")
+    with pytest.raises(BipedError, match="line 1 is not JSON"):
+        run_campaign(spec, tmp_path, resume=True, episode_fn=fake_episode)
+    (tmp_path / RESULTS_FILE).write_text("{}\n")
+    with pytest.raises(BipedError, match="line 1 is not a results row"):
+        load_results(tmp_path / RESULTS_FILE)
+
+
+def test_written_rows_are_deduplicated(tmp_path):
+    from biped.stress import _ResultsWriter
+
+    row = {"key": "k", "terrain": "flat", "height_m": 0.0, "landing": "pi", "feet": "pcfs"}
+    row |= {"noise": 0.0, "seed": 0, "success": True}
+    writer = _ResultsWriter(tmp_path / RESULTS_FILE)
+    assert writer.append(row) and not writer.append(dict(row))
+    writer.close()
+    writer = _ResultsWriter(tmp_path / RESULTS_FILE)
+    assert not writer.append(row) and len(writer.rows) == 1
+    writer.close()
+    assert len((tmp_path / RESULTS_FILE).read_text().splitlines()) == 1
+
+
+# --------------------------------------------------------------------------- command line
+
+
+def test_cli_json_on_a_local_cluster(tmp_path, capsys):
+    argv = ["--heights", "0.01,0.03", "--episodes", "3", "--landing", "pi,off", "--feet"]
+    argv += ["pcfs,rigid", "--noise", "0,1", "--workers", "2", "--out", str(tmp_path), "--json"]
+    assert main_for_tests(argv, episode_fn=fake_episode) == 0
+    captured = capsys.readouterr()
+    summary = json.loads(captured.out)  # one JSON object, nothing else on stdout
+    assert summary["episodes_total"] == summary["episodes_run"] == 48
+    assert summary["failed_to_run"] == 0 and summary["executor"].startswith("local cluster")
+    assert {"results", "plot", "conditions"} <= summary.keys()
+    assert len(summary["conditions"]) == 16
+    entry = summary["conditions"][0]
+    keys = {"terrain", "height_m", "landing", "feet", "noise", "episodes", "successes"}
+    keys |= {"success_rate", "ci95_low", "ci95_high", "median_peak_impact_N", "failure_causes"}
+    assert keys <= entry.keys()
+    assert "stress [" not in captured.err  # no progress bar under --json
+    # A resume with nothing missing starts no cluster and runs nothing.
+    assert main_for_tests(argv + ["--resume"], episode_fn=always_dies_episode) == 0
+    again = json.loads(capsys.readouterr().out)
+    assert again["episodes_run"] == 0 and again["episodes_total"] == 48
+
+
+def test_cli_human_table(tmp_path, capsys, scheduler):
+    argv = ["--heights", "0.02", "--episodes", "2", "--scheduler", scheduler]
+    assert main_for_tests(argv + ["--out", str(tmp_path)], episode_fn=fake_episode) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("| terrain | height [cm] |") and "random-steps | 2 | pi" in out
+
+
+@pytest.mark.parametrize(
+    "argv, fragment",
+    [
+        (["--heights", "0.01,-0.02"], "-0.02"),
+        (["--heights", "0.01,abc"], "abc"),
+        (["--landing", "pi,magic"], "magic"),
+        (["--feet", "wheels"], "wheels"),
+        (["--terrain", "lava"], "lava"),
+        (["--episodes", "0"], "episodes"),
+        (["--workers", "0"], "workers"),
+        (["--workers", "2", "--scheduler", "tcp://x:1"], "--scheduler"),
+        (["--duration", "-1"], "-1"),
+    ],
+)
+def test_cli_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, fragment):
+    assert main_for_tests([*argv, "--out", str(tmp_path)], episode_fn=fake_episode) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and fragment in lines[0]
+    assert not (tmp_path / RESULTS_FILE).exists()
+
+
+def test_cli_bad_scheduler_is_one_line_and_exit_2(tmp_path, capsys):
+    argv = ["--heights", "0.02", "--scheduler", "nonsense", "--out", str(tmp_path)]
+    assert main_for_tests(argv, episode_fn=fake_episode) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert "--scheduler 'nonsense'" in line
+
+
+def test_cli_existing_results_need_resume(tmp_path, capsys, scheduler):
+    (tmp_path / RESULTS_FILE).write_text('{"key": "k"}\n')
+    argv = ["--heights", "0.02", "--scheduler", scheduler, "--out", str(tmp_path)]
+    assert main_for_tests(argv, episode_fn=fake_episode) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert "--resume" in line
+    assert (tmp_path / RESULTS_FILE).read_text() == '{"key": "k"}\n'
+
+
+def test_cli_failed_to_run_exits_1(tmp_path, capsys, scheduler):
+    argv = ["--heights", "0.02", "--episodes", "3", "--scheduler", scheduler]
+    argv += ["--out", str(tmp_path), "--json"]
+    assert main_for_tests(argv, episode_fn=raising_episode) == 1
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)["failed_to_run"] == 1
+    assert "--resume" in captured.err.strip().splitlines()[-1]
+
+
+def test_progress_bar_shows_the_running_success_rate(monkeypatch):
+    import io
+
+    from biped.stress import CampaignProgress, _ProgressBar
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    terminal = Terminal()
+    monkeypatch.setattr(sys, "stderr", terminal)
+    bar = _ProgressBar(True)
+    bar(CampaignProgress(written=3, failed_to_run=1, total=8, successes=2))
+    bar.close()
+    text = terminal.getvalue()
+    assert "4/8" in text and "success 67 %" in text and "1 failed to run" in text
+    assert text.endswith("\n") and "#" * 15 in text
+    quiet = _ProgressBar(False)  # --json
+    quiet(CampaignProgress(1, 0, 2, 1))
+    quiet.close()
+    assert terminal.getvalue() == text
+
+
+# --------------------------------------------------------------------------- real episodes
+
+
+@pytest.mark.slow
+def test_real_episodes_are_deterministic(tmp_path, scheduler):
+    episodes = pytest.importorskip("biped.episodes")
+    if not hasattr(episodes, "run_course"):
+        pytest.skip("biped.episodes.run_course is not there yet")
+    spec = CampaignSpec(heights=(0.02,), episodes=2, landings=("pi", "off"), duration=3.0)
+    first = run_campaign(spec, tmp_path / "a", scheduler=scheduler)
+    second = run_campaign(spec, tmp_path / "b", scheduler=scheduler)
+    assert first["failed_to_run"] == second["failed_to_run"] == 0
+    a, b = rows_of(tmp_path / "a"), rows_of(tmp_path / "b")
+    assert len(a) == 4 and without_wall_clock(a) == without_wall_clock(b)
+    assert all(math.isfinite(r["metrics"].get("sim_time_s", 0.0)) for r in a.values())

@@ -1,0 +1,262 @@
+"""The landing phase: each swing foot finds the ground under PCFS force control.
+
+The plan (placo) believes the ground is where the feet last felt it. From the middle of
+each swing (the paper's rule: the foot cannot touch before the middle point of its
+reference trajectory, and the springs read non-zero in the air only from their own
+weight), the swing foot's vertical target is handed to a controller of
+:mod:`pcfs.landing`::
+
+    x2 = x2r + K_P (F - F_r) + K_I ∫(F - F_r) dt       (the ``pi`` controller)
+
+* ``x2r``: the planned height of the foot, ending at the predicted ground (the height the
+  stance foot felt);
+* ``F``: the foot's load from its four toe springs (:class:`biped.estimation`), low-pass
+  filtered at ``filter_cutoff``;
+* ``F_r``: zero before the planned touchdown; after it, ``contact_force`` reached along a
+  ramp, then the foot's planned share of the weight ``m g s`` as the plan's ZMP moves onto
+  it during double support (``s`` from 0 to 1).
+
+An early touchdown (ground higher) makes ``F > F_r``: the foot stops and lifts back to keep
+the force on its ramp. A late one (ground lower) leaves ``F = 0 < F_r``: the integral keeps
+lowering the foot, down to ``reach_limit``. The plan's clock waits at the planned
+touchdown until the force has converged (``|F - F_r| < converge_tolerance`` for
+``converge_time``), at most ``max_wait``: weight transfer and the next step wait for the
+landing. When the foot becomes the stance foot, its commanded offset is frozen, and the
+height it felt (its contact points, from the estimator) becomes the terrain estimate: the
+next swing foot is planned to land there and the CoM height follows it.
+
+A blind walker cannot choose where its feet meet a step edge: with 0.1 m steps and a
+0.17 m sole, some foot straddles every edge, its front (or rear) toes on one level and the
+others in the air. After touchdown the landing foot's ankle servos therefore go compliant
+(``ankle_compliance`` times their stiffness, as a G1 motor command allows): the load on
+the toes that touched turns the foot until all four share it, on an edge or a slope, the
+way the paper's foot conforms passively. When the foot becomes the stance foot its
+orientation as it conformed is taken as its stance orientation, the ankle stiffens around
+it, and the tilt is unwound during the foot's next swing.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pcfs.errors import InvalidParameterError, check_non_negative, check_positive
+from pcfs.landing import (
+    ComplianceController,
+    LandingController,
+    LowPassFilter,
+    PIController,
+    PIDController,
+    PositionController,
+)
+
+__all__ = ["LANDING_MODES", "FootLanding", "LandingParams", "LandingRecord"]
+
+#: ``--landing`` choices: the three force controllers, and ``off`` (the flat-ground walk).
+LANDING_MODES = ("pi", "pid", "compliance", "off")
+
+
+@dataclass(frozen=True)
+class LandingParams:
+    """The landing phase of the walk (SI units).
+
+    The gains are the paper's law sized for the robot's foot: the four toe springs
+    (4 x 1e5 N/m) in series with the servoed leg make a contact stiffness of the order of
+    1e5 N/m, twenty times the paper's K_f, so K_P and K_I are scaled down from
+    :class:`pcfs.landing.LandingGains` to keep the sampled loop's gains
+    ``K K_P`` and ``K K_I T`` in the same stable range (see the README's landing section).
+    """
+
+    mode: str = "pi"  # one of LANDING_MODES
+    kp: float = 1.0e-6  # K_P [m/N]
+    ki: float = 1.0e-3  # K_I [m/(N s)]
+    kd: float = 1.0e-7  # K_D, pid only [m s/N]
+    kc: float = 2.0e5  # K_c, compliance only [N/m]
+    start_fraction: float = 0.5  # swing fraction where force control starts [-]
+    contact_force: float = 60.0  # F_r after touchdown, before the weight transfer [N]
+    search_force: float = 250.0  # F_r after the planned touchdown, before touchdown [N]
+    force_ramp_time: float = 0.05  # F_r ramp from 0 to contact_force [s]
+    reach_limit: float = 0.07  # largest |integral offset| [m]
+    filter_cutoff: float = 100.0  # force low-pass filter [rad/s] (paper)
+    touch_force: float = 20.0  # filtered load that counts as touchdown [N]
+    converge_tolerance: float = 20.0  # |F - F_r| for convergence [N]
+    converge_time: float = 0.02  # within tolerance this long [s]
+    max_wait: float = 0.6  # longest wait of the plan for a landing [s]
+    com_height_time_constant: float = 0.3  # CoM height following the felt ground [s]
+    adjust_hold: float = 0.3  # no capture-point step adjustment this long after a wait [s]
+    ankle_compliance: float = 0.015  # ankle servo stiffness scale after touchdown [-]
+    conform_time: float = 0.15  # longest wait for all four toes to touch [s]
+    max_tilt: float = 0.35  # largest stance foot tilt from the plan [rad]
+
+    def __post_init__(self) -> None:
+        if self.mode not in LANDING_MODES:
+            raise InvalidParameterError("landing", self.mode, f"one of {', '.join(LANDING_MODES)}")
+        for name in ("kp", "ki", "kd", "max_wait", "force_ramp_time", "max_tilt", "adjust_hold"):
+            check_non_negative(name, getattr(self, name))
+        for name in (
+            "kc",
+            "contact_force",
+            "search_force",
+            "reach_limit",
+            "filter_cutoff",
+            "touch_force",
+            "converge_tolerance",
+            "converge_time",
+            "com_height_time_constant",
+            "ankle_compliance",
+            "conform_time",
+        ):
+            check_positive(name, getattr(self, name))
+        if not 0.0 < self.start_fraction < 1.0:
+            raise InvalidParameterError("landing start fraction", self.start_fraction, "in (0, 1)")
+
+    @property
+    def enabled(self) -> bool:
+        """Force control, felt heights and waiting are on (every mode but ``off``)."""
+        return self.mode != "off"
+
+    def make_controller(self, period: float) -> LandingController:
+        """The :mod:`pcfs.landing` controller of this mode (``off``: position control)."""
+        if self.mode == "pi":
+            return PIController(self.kp, self.ki, period, integral_limit=self.reach_limit)
+        if self.mode == "pid":
+            return PIDController(self.kp, self.ki, self.kd, period, integral_limit=self.reach_limit)
+        if self.mode == "compliance":
+            return ComplianceController(self.kc, period)
+        return PositionController(period)
+
+
+@dataclass
+class LandingRecord:
+    """One landing as the controller lived it (world frame, SI units)."""
+
+    side: str
+    start_time: float  # force control switched on [s]
+    planned_touchdown_time: float  # the plan's touchdown, in simulation time [s]
+    predicted_height: float  # ground height the plan expected [m]
+    touchdown_time: float | None = None  # filtered load above touch_force [s]
+    converged_time: float | None = None  # [s]
+    felt_height: float | None = None  # load-weighted height of the felt toes [m]
+    felt_toes: np.ndarray | None = None  # (4,) felt ground under each toe, NaN: unfelt [m]
+    p_world_foot: np.ndarray | None = None  # (3,) foot contact centroid when it landed [m]
+    waited: float = 0.0  # the plan's clock held for this landing [s]
+    trace: dict[str, list[float]] = field(
+        default_factory=lambda: {"t": [], "force": [], "force_ref": [], "x2": [], "x2_ref": []},
+        repr=False,
+    )
+
+    @property
+    def convergence_time(self) -> float | None:
+        """From touchdown to force convergence [s]."""
+        if self.touchdown_time is None or self.converged_time is None:
+            return None
+        return self.converged_time - self.touchdown_time
+
+
+class FootLanding:
+    """The landing of one swing foot: filter, controller, touchdown and convergence.
+
+    Args:
+        params: Landing parameters.
+        period: Control period [s].
+        record: The record to fill.
+        initial_force: Load read when the landing starts [N] (filter initial state).
+    """
+
+    def __init__(
+        self,
+        params: LandingParams,
+        period: float,
+        record: LandingRecord,
+        initial_force: float = 0.0,
+    ) -> None:
+        self.params = params
+        self.period = period
+        self.record = record
+        self.controller = params.make_controller(period)
+        self.controller.reset(())
+        self.filter = LowPassFilter(params.filter_cutoff, period, initial_force)
+        self._since_td_plan: float | None = None  # time since the planned touchdown [s]
+        self._within = 0.0
+        self._supporting = 0.0
+        self._error: float | None = None
+        self.x2 = math.nan
+
+    @property
+    def converged(self) -> bool:
+        """The force has converged on its reference."""
+        return self.record.converged_time is not None
+
+    @property
+    def supporting(self) -> bool:
+        """The foot has found the ground: its force has reached its reference.
+
+        Within the tolerance, for ``converge_time``. The plan waits for this, not for an
+        excess of force to be shed: a foot that lands early and hard already carries the
+        robot.
+        """
+        return self._supporting >= self.params.converge_time - 1e-12
+
+    def force_reference(self, share: float, weight: float) -> float:
+        """The force reference ``F_r`` [N].
+
+        Zero before the planned touchdown; then, while the foot has not touched,
+        ``search_force`` (the integral reaches down at ``K_I search_force``); once touched,
+        ``contact_force``, then the planned weight share ``m g s``. Each level is reached
+        along a ``force_ramp_time`` ramp.
+        """
+        if self._since_td_plan is None:
+            return 0.0
+        p = self.params
+        ramp = 1.0 if p.force_ramp_time <= 0 else min(1.0, self._since_td_plan / p.force_ramp_time)
+        if self.record.touchdown_time is None:
+            return p.search_force * ramp
+        return max(p.contact_force * ramp, weight * share)
+
+    def step(
+        self,
+        t: float,
+        force: float,
+        x2_ref: float,
+        past_touchdown: bool,
+        share: float,
+        weight: float,
+    ) -> float:
+        """One control period; returns the foot's height command x2 [m].
+
+        Args:
+            t: Time [s].
+            force: The foot's load from its springs [N].
+            x2_ref: Planned foot height [m].
+            past_touchdown: The plan's clock has reached the planned touchdown.
+            share: The foot's planned share of the weight [-].
+            weight: Robot weight [N].
+        """
+        if past_touchdown:
+            self._since_td_plan = (
+                0.0 if self._since_td_plan is None else self._since_td_plan + self.period
+            )
+        f = float(self.filter.update(force))
+        f_ref = self.force_reference(share, weight)
+        x2 = float(self.controller.command(f, f_ref, x2_ref))
+        self._error = f - f_ref
+        rec, p = self.record, self.params
+        if rec.touchdown_time is None and f >= p.touch_force:
+            rec.touchdown_time = t
+        if rec.touchdown_time is not None:
+            if past_touchdown and not self.converged:
+                close = abs(f - f_ref) < p.converge_tolerance
+                self._within = self._within + self.period if close else 0.0
+                if self._within >= p.converge_time - 1e-12:
+                    rec.converged_time = t
+            # Found the ground: at least the contact force (or the reference, if higher).
+            found = f > max(f_ref, p.contact_force) - p.converge_tolerance
+            self._supporting = self._supporting + self.period if found else 0.0
+        for key, value in zip(
+            ("t", "force", "force_ref", "x2", "x2_ref"), (t, f, f_ref, x2, x2_ref), strict=True
+        ):
+            rec.trace[key].append(value)
+        self.x2 = x2
+        return x2
