@@ -460,3 +460,12 @@ def test_real_episodes_are_deterministic(tmp_path, scheduler):
     a, b = rows_of(tmp_path / "a"), rows_of(tmp_path / "b")
     assert len(a) == 4 and without_wall_clock(a) == without_wall_clock(b)
     assert all(math.isfinite(r["metrics"].get("sim_time_s", 0.0)) for r in a.values())
+
+
+def test_choices_match_the_walking_stack():
+    """The campaign's choices are the landing modes and feet that ``biped walk`` knows."""
+    from biped.model import FEET as MODEL_FEET
+    from biped.stress import FEET, LANDINGS
+    from walking.landing import LANDING_MODES
+
+    assert set(LANDINGS) == set(LANDING_MODES) and set(FEET) == set(MODEL_FEET)
