@@ -202,7 +202,11 @@ def _random_steps(
     length: float = 5.0,
     **_: float,
 ) -> Terrain:
-    """Footholds ``run`` long, each within ±height of the previous one (never below 0)."""
+    """Footholds ``run`` long, each within ±height of the previous one (never below 0).
+
+    Beyond the field the ground stays at the last foothold's height: no edge anywhere
+    differs by more than ``height``.
+    """
     rng = np.random.default_rng(seed)
     level = 0.0
     blocks = []
@@ -211,6 +215,7 @@ def _random_steps(
         level = max(0.0, level + rng.uniform(-height, height))
         blocks.append(Block(x, x + run, level))
         x += run
+    blocks.append(Block(x, x + 20.0, level))
     return Terrain("random-steps", tuple(blocks), goal_x=x + GOAL_MARGIN)
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import mujoco
 import numpy as np
 import pytest
@@ -29,6 +31,10 @@ def test_random_steps_are_seeded_and_bounded():
     heights = np.array([0.0] + [block.height for block in a.blocks])
     assert np.all(np.abs(np.diff(heights)) <= 0.04 + 1e-12)
     assert np.all(heights >= 0.0)
+    # No drop back to the floor after the field: the ground beyond the goal is the last
+    # foothold's, and the blocks tile the course without gaps.
+    assert a.height_at(a.goal_x) == pytest.approx(a.blocks[-2].height)
+    assert all(b0.x1 == pytest.approx(b1.x0) for b0, b1 in itertools.pairwise(a.blocks))
 
 
 @pytest.mark.parametrize("name", sorted(TERRAINS))
