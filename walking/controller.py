@@ -100,7 +100,6 @@ class WalkingController:
         # Foot tilts about the sole centre (roll, pitch) [rad]: frozen at the stance, and
         # the landing foot's current one.
         self.tilt = {side: np.zeros(2) for side in FOOT_SIDES}
-        self._tilt_cmd = {side: np.zeros(2) for side in FOOT_SIDES}
         # Felt ground under each toe, in the frame of the first stance (NaN: not felt) [m].
         self.felt_toes = {side: np.full(len(TOES), np.nan) for side in FOOT_SIDES}
         self._felt_candidate: NDArray | None = None  # felt toes of the landing foot [m]
@@ -111,7 +110,6 @@ class WalkingController:
         self._frozen = False  # the landing foot is held (force control ended)
         self._joint_index = {name: i for i, name in enumerate(JOINT_NAMES)}
         self._com_height = 0.0  # CoM height offset following the felt ground [m]
-        self.feet_z = {side: 0.0 for side in FOOT_SIDES}  # last commanded foot heights [m]
         self.timings: dict[str, float] = defaultdict(float)  # wall time per stage [s]
 
     def start(self, snapshot: Snapshot, estimate: RobotEstimate, command: WalkCommand) -> NDArray:
@@ -332,8 +330,6 @@ class WalkingController:
             T[side][2, 3] = z_cmd[side]
             if p.enabled:
                 T[side][:3, :3] = T[side][:3, :3] @ _tilt_matrix(tilt[side])
-            self.feet_z[side] = z_cmd[side]
-        self._tilt_cmd = tilt
         return T["left"], T["right"]
 
     def _freeze(self, side: str, estimate: RobotEstimate, T_plan: NDArray, x2: float) -> None:

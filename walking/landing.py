@@ -12,18 +12,23 @@ weight), the swing foot's vertical target is handed to a controller of
   stance foot felt);
 * ``F``: the foot's load from its four toe springs (:class:`biped.estimation`), low-pass
   filtered at ``filter_cutoff``;
-* ``F_r``: zero before the planned touchdown; after it, ``contact_force`` reached along a
-  ramp, then the foot's planned share of the weight ``m g s`` as the plan's ZMP moves onto
-  it during double support (``s`` from 0 to 1).
+* ``F_r``: zero before the planned touchdown; after it, while the foot has not touched,
+  ``search_force`` (the integral reaches down at ``K_I search_force``); once touched,
+  ``contact_force``, then the foot's planned share of the weight ``m g s`` over the double
+  support (``s`` from 0 to 1). Each level along a ``force_ramp_time`` ramp.
 
 An early touchdown (ground higher) makes ``F > F_r``: the foot stops and lifts back to keep
-the force on its ramp. A late one (ground lower) leaves ``F = 0 < F_r``: the integral keeps
-lowering the foot, down to ``reach_limit``. The plan's clock waits at the planned
-touchdown until the force has converged (``|F - F_r| < converge_tolerance`` for
-``converge_time``), at most ``max_wait``: weight transfer and the next step wait for the
-landing. When the foot becomes the stance foot, its commanded offset is frozen, and the
-height it felt (its contact points, from the estimator) becomes the terrain estimate: the
-next swing foot is planned to land there and the CoM height follows it.
+the force on its reference. A late one (ground lower) leaves ``F = 0 < F_r``: the integral
+keeps lowering the foot, down to ``reach_limit``. The plan's clock waits at the planned
+touchdown until the foot has found the ground (``F`` above its reference less
+``converge_tolerance`` for ``converge_time``), at most ``max_wait``: weight transfer and
+the next step wait for the landing. Then (once the foot has also conformed, below) its
+height is frozen and the plan moves the weight onto it by position.
+
+What the foot felt is the terrain estimate, toe by toe (the controller's ``felt_toes``):
+in double support the landing toes are measured against the stance toes' felt heights in
+the same kinematic snapshot, so the odometry's drift cancels. The next swing foot is
+planned to land at the stance foot's felt height, and the CoM height follows it.
 
 A blind walker cannot choose where its feet meet a step edge: with 0.1 m steps and a
 0.17 m sole, some foot straddles every edge, its front (or rear) toes on one level and the
