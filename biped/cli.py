@@ -115,14 +115,11 @@ def _cmd_walk(args: argparse.Namespace) -> int:
 
     from biped.episodes import run_walk
     from biped.errors import BipedError
-    from biped.model import FEET
     from biped.sim import Push
     from biped.terrain import make_terrain
     from walking import WalkCommand
     from walking.landing import LandingParams
 
-    if not 0.0 < args.angle < 30.0:
-        raise BipedError(f"--angle must be in (0, 30) deg, got {args.angle}")
     terrain = make_terrain(
         args.terrain,
         args.height,
@@ -131,10 +128,6 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         stiffness=args.stiffness,
     )
     landing = LandingParams(mode=args.landing)
-    if args.feet not in FEET:
-        raise BipedError(f"--feet must be one of {', '.join(FEET)}, got {args.feet!r}")
-    if not args.noise >= 0:
-        raise BipedError(f"--noise must be >= 0, got {args.noise}")
     if not args.duration > 0:
         raise BipedError(f"--duration must be > 0, got {args.duration}")
     if args.log and not args.log.endswith(".npz"):

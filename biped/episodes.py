@@ -12,6 +12,7 @@ from biped.balance import BalanceGains, StandingBalance
 from biped.estimation import StateEstimator
 from biped.model import BipedModelParams, compile_scene
 from biped.sim import BipedSim, Push
+from biped.truth import GroundContacts
 from pcfs.errors import check_non_negative, check_positive
 
 __all__ = ["IMPACT_WINDOW", "StandResult", "WalkResult", "run_course", "run_stand", "run_walk"]
@@ -113,7 +114,8 @@ def run_stand(
         truth_base = sim.truth.base_position(sim.data)
         base_err.append(float(np.linalg.norm(estimate.p_world_base - truth_base)))
         tilts.append(sim.truth.tilt_deg(sim.data))
-        cop = sim.truth.cop(sim.data)
+        contacts = sim.truth.contacts(sim.data)
+        cop = contacts.cop()
         log["t"][k] = t
         log["com_x"][k], log["com_y"][k] = estimate.p_world_com[:2]
         log["cmd_x"][k], log["cmd_y"][k] = controller.c_cmd[:2]
@@ -125,7 +127,7 @@ def run_stand(
         if sim.diverged():
             diverged, fell, fall_time = True, True, t
             break
-        if sim.truth.fallen(sim.data):
+        if sim.truth.fallen(sim.data, contacts=contacts):
             fell, fall_time = True, t
             break
         if progress is not None and k % 200 == 0:
@@ -298,7 +300,8 @@ def run_walk(
         base = sim.truth.base_position(sim.data)
         base_err.append(float(np.linalg.norm(estimate.p_world_base - base)))
         tilts.append(sim.truth.tilt_deg(sim.data))
-        cop = sim.truth.cop(sim.data)
+        contacts = sim.truth.contacts(sim.data)
+        cop = contacts.cop()
         log["t"][k] = t
         log["base_x"][k], log["base_y"][k] = base[:2]
         log["com_x"][k], log["com_y"][k] = estimate.p_world_com[:2]
@@ -314,16 +317,11 @@ def run_walk(
                 relative_est = estimate.zmp[:2] - estimate.p_world_base[:2]
                 relative_true = cop[:2] - base[:2]
                 zmp_err.append(float(np.linalg.norm(relative_est - relative_true)))
-        impacts.update(
-            t,
-            sim.truth.foot_contacts(sim.data),
-            walker.landings,
-            sim.truth.toe_contact_heights(sim.data),
-        )
+        impacts.update(t, contacts, walker.landings)
         if sim.diverged():
             diverged, fell, fall_time = True, True, t
             break
-        if sim.truth.fallen(sim.data):
+        if sim.truth.fallen(sim.data, contacts=contacts):
             fell, fall_time = True, t
             break
         stage["scoring"] += time.perf_counter() - t3
@@ -375,9 +373,13 @@ class _ImpactMonitor:
         self._touchdowns: dict[str, list[list[float]]] = {"left": [], "right": []}
         self._true_height: dict[int, float | None] = {}
         self._toe_error: dict[int, float | None] = {}
+        self._seen = 0  # landing records looked at so far
+        self._pending: list[int] = []  # those not yet ended (no felt height)
 
-    def update(self, t: float, contacts: dict, landings: list, toe_heights=None) -> None:
-        for side, (force, _) in contacts.items():
+    def update(self, t: float, contacts: GroundContacts, landings: list) -> None:
+        """Fold in this step's ground contacts; score landings that have just ended."""
+        feet = contacts.feet()
+        for side, (force, _) in feet.items():
             # A touchdown ends a swing: at least MIN_FLIGHT in the air (not a toe chattering).
             if not self._loaded[side] and force > 2.0 and t - self._lift[side] >= MIN_FLIGHT:
                 self._touchdowns[side].append([t, force])  # [time, peak]
@@ -387,13 +389,20 @@ class _ImpactMonitor:
             if self._loaded[side] and not loaded:
                 self._lift[side] = t
             self._loaded[side] = loaded
-        for i, rec in enumerate(landings):
-            if rec.felt_height is not None and i not in self._true_height:
-                self._true_height[i] = contacts[rec.side][1]
-                if toe_heights is not None and rec.felt_toes is not None:
-                    both = np.isfinite(toe_heights[rec.side]) & np.isfinite(rec.felt_toes)
-                    errors = rec.felt_toes[both] - toe_heights[rec.side][both]
-                    self._toe_error[i] = float(np.max(np.abs(errors))) if both.any() else None
+        self._pending.extend(range(self._seen, len(landings)))
+        self._seen = len(landings)
+        ended = [i for i in self._pending if landings[i].felt_height is not None]
+        if not ended:
+            return
+        toe_heights = contacts.toe_heights()
+        for i in ended:
+            rec = landings[i]
+            self._true_height[i] = feet[rec.side][1]
+            if rec.felt_toes is not None:
+                both = np.isfinite(toe_heights[rec.side]) & np.isfinite(rec.felt_toes)
+                errors = rec.felt_toes[both] - toe_heights[rec.side][both]
+                self._toe_error[i] = float(np.max(np.abs(errors))) if both.any() else None
+        self._pending = [i for i in self._pending if i not in ended]
 
     def finish(self, landings: list) -> dict[str, object]:
         rows, errors, convergence = [], [], []

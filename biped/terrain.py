@@ -256,7 +256,7 @@ def make_terrain(
     check_non_negative("terrain height [m]", height)
     check_positive("terrain distance [m]", check_finite("terrain distance [m]", distance))
     if not 0.0 < angle < math.radians(30.0):
-        raise InvalidParameterError("slope angle [rad]", angle, "in (0, 30 deg)")
+        raise InvalidParameterError("slope angle [deg]", math.degrees(angle), "in (0, 30)")
     check_positive("soft ground stiffness [N/m]", check_finite("stiffness", stiffness))
     check_non_negative("soft ground damping [N s/m]", damping)
     return TERRAINS[name](

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -10,7 +11,58 @@ from numpy.typing import NDArray
 
 from biped.g1 import FOOT_SIDES, TOES
 
-__all__ = ["GroundTruth"]
+__all__ = ["GroundContacts", "GroundTruth"]
+
+
+@dataclass(frozen=True)
+class GroundContacts:
+    """The robot's contacts with the ground at one instant (MuJoCo's, for scoring).
+
+    Read once a step by :meth:`GroundTruth.contacts`; every figure below derives from it.
+    """
+
+    positions: NDArray  # (k, 3) contact points [m]
+    forces: NDArray  # (k, 3) world forces on the robot [N]
+    toes: tuple[tuple[str, int] | None, ...]  # per contact: (side, toe index), or None
+    touches_above_shanks: bool  # a geom other than a foot's or a shank's touches
+
+    def cop(self) -> NDArray | None:
+        """Centre of pressure of all ground contacts (vertical-force weighted) [m]."""
+        if not len(self.forces) or self.forces[:, 2].sum() <= 1.0:
+            return None
+        w = self.forces[:, 2]
+        return (self.positions * w[:, None]).sum(axis=0) / w.sum()
+
+    def feet(self) -> dict[str, tuple[float, float | None]]:
+        """Per foot: vertical ground force on its toes, and their contacts' height.
+
+        Returns:
+            By side: the vertical force [N] and the force-weighted height of the contact
+            points [m] (None without contact).
+        """
+        force = {side: 0.0 for side in FOOT_SIDES}
+        moment = {side: 0.0 for side in FOOT_SIDES}
+        for toe, position, f in zip(self.toes, self.positions, self.forces, strict=True):
+            if toe is None:
+                continue
+            fz = abs(float(f[2]))
+            force[toe[0]] += fz
+            moment[toe[0]] += fz * float(position[2])
+        return {
+            side: (force[side], moment[side] / force[side] if force[side] > 1e-6 else None)
+            for side in FOOT_SIDES
+        }
+
+    def toe_heights(self) -> dict[str, NDArray]:
+        """Per foot, the height of each toe's ground contact (``TOES`` order) [m].
+
+        NaN for a toe not touching the ground.
+        """
+        out = {side: np.full(len(TOES), np.nan) for side in FOOT_SIDES}
+        for toe, position in zip(self.toes, self.positions, strict=True):
+            if toe is not None:
+                out[toe[0]][toe[1]] = float(position[2])
+        return out
 
 
 class GroundTruth:
@@ -23,7 +75,9 @@ class GroundTruth:
             for i in range(model.ngeom)
             if model.geom(i).name.startswith(("floor", "terrain"))
         }
-        self._toes = {model.geom(f"{s}_toe_{t}").id for s in FOOT_SIDES for t in TOES}
+        self._toe_index = {
+            model.geom(f"{s}_toe_{t}").id: (s, j) for s in FOOT_SIDES for j, t in enumerate(TOES)
+        }
         # The feet and shanks (the G1's knee link is its shank): they may brush a step
         # edge without the robot falling; a thigh, the pelvis, torso or arms may not.
         feet_bodies = {
@@ -31,13 +85,9 @@ class GroundTruth:
             for s in FOOT_SIDES
             for link in ("knee_link", "ankle_pitch_link", "ankle_roll_link")
         }
-        self._feet = self._toes | {
+        self._feet = set(self._toe_index) | {
             i for i in range(model.ngeom) if int(model.geom_bodyid[i]) in feet_bodies
         }
-        self._toe_index = {
-            model.geom(f"{s}_toe_{t}").id: (s, j) for s in FOOT_SIDES for j, t in enumerate(TOES)
-        }
-        self._toe_side = {model.geom(f"{s}_toe_{t}").id: s for s in FOOT_SIDES for t in TOES}
         self._pelvis = model.body("pelvis").id
         self._wrench = np.zeros(6)
 
@@ -50,14 +100,9 @@ class GroundTruth:
         zz = float(data.xmat[self._pelvis].reshape(3, 3)[2, 2])
         return math.degrees(math.acos(max(-1.0, min(1.0, zz))))
 
-    def ground_contacts(self, data: mujoco.MjData) -> tuple[NDArray, NDArray, bool]:
-        """Contacts with the ground.
-
-        Returns:
-            Positions (k, 3) [m], world forces on the robot (k, 3) [N], and whether any
-            geom above the shanks (toes, ankle and knee links) touches the ground.
-        """
-        positions, forces, other = [], [], False
+    def contacts(self, data: mujoco.MjData) -> GroundContacts:
+        """The robot's ground contacts now: one pass over MuJoCo's contacts."""
+        positions, forces, toes, other = [], [], [], False
         for i in range(data.ncon):
             c = data.contact[i]
             g1, g2 = int(c.geom1), int(c.geom2)
@@ -73,66 +118,44 @@ class GroundTruth:
             frame = np.asarray(c.frame).reshape(3, 3)
             positions.append(np.array(c.pos))
             forces.append(sign * (frame.T @ self._wrench[:3]))
+            toes.append(self._toe_index.get(robot))
         if not positions:
-            return np.zeros((0, 3)), np.zeros((0, 3)), other
-        return np.array(positions), np.array(forces), other
+            return GroundContacts(np.zeros((0, 3)), np.zeros((0, 3)), (), other)
+        return GroundContacts(np.array(positions), np.array(forces), tuple(toes), other)
 
-    def foot_contacts(self, data: mujoco.MjData) -> dict[str, tuple[float, float | None]]:
-        """Per foot: vertical ground force on its toes, and their contacts' height.
+    def ground_contacts(self, data: mujoco.MjData) -> tuple[NDArray, NDArray, bool]:
+        """Contacts with the ground.
 
         Returns:
-            By side: the vertical force [N] and the force-weighted height of the contact
-            points [m] (None without contact).
+            Positions (k, 3) [m], world forces on the robot (k, 3) [N], and whether any
+            geom above the shanks (toes, ankle and knee links) touches the ground.
         """
-        force = {side: 0.0 for side in FOOT_SIDES}
-        moment = {side: 0.0 for side in FOOT_SIDES}
-        for i in range(data.ncon):
-            c = data.contact[i]
-            g1, g2 = int(c.geom1), int(c.geom2)
-            if g1 in self._floor and g2 in self._toe_side:
-                side = self._toe_side[g2]
-            elif g2 in self._floor and g1 in self._toe_side:
-                side = self._toe_side[g1]
-            else:
-                continue
-            mujoco.mj_contactForce(self.model, data, i, self._wrench)
-            frame = np.asarray(c.frame).reshape(3, 3)
-            fz = abs(float((frame.T @ self._wrench[:3])[2]))
-            force[side] += fz
-            moment[side] += fz * float(c.pos[2])
-        return {
-            side: (force[side], moment[side] / force[side] if force[side] > 1e-6 else None)
-            for side in FOOT_SIDES
-        }
+        c = self.contacts(data)
+        return c.positions, c.forces, c.touches_above_shanks
+
+    def foot_contacts(self, data: mujoco.MjData) -> dict[str, tuple[float, float | None]]:
+        """Per foot: vertical ground force on its toes, and their contacts' height."""
+        return self.contacts(data).feet()
 
     def toe_contact_heights(self, data: mujoco.MjData) -> dict[str, NDArray]:
-        """Per foot, the height of each toe's ground contact (``TOES`` order) [m].
-
-        NaN for a toe not touching the ground.
-        """
-        out = {side: np.full(len(TOES), np.nan) for side in FOOT_SIDES}
-        for i in range(data.ncon):
-            c = data.contact[i]
-            g1, g2 = int(c.geom1), int(c.geom2)
-            toe = g2 if g1 in self._floor else g1 if g2 in self._floor else None
-            if toe is None or toe not in self._toe_index:
-                continue
-            side, j = self._toe_index[toe]
-            out[side][j] = float(c.pos[2])
-        return out
+        """Per foot, the height of each toe's ground contact (NaN: none) [m]."""
+        return self.contacts(data).toe_heights()
 
     def cop(self, data: mujoco.MjData) -> NDArray | None:
         """Centre of pressure of all ground contacts (vertical-force weighted) [m]."""
-        positions, forces, _ = self.ground_contacts(data)
-        if not len(forces) or forces[:, 2].sum() <= 1.0:
-            return None
-        w = forces[:, 2]
-        return (positions * w[:, None]).sum(axis=0) / w.sum()
+        return self.contacts(data).cop()
 
     def fallen(
-        self, data: mujoco.MjData, min_height: float = 0.45, max_tilt_deg: float = 40.0
+        self,
+        data: mujoco.MjData,
+        min_height: float = 0.45,
+        max_tilt_deg: float = 40.0,
+        contacts: GroundContacts | None = None,
     ) -> bool:
-        """The robot is down: pelvis low, tilted over, or touching the ground above its shanks."""
+        """The robot is down: pelvis low, tilted over, or touching the ground above its shanks.
+
+        ``contacts``: this instant's, if already read.
+        """
         if data.qpos[2] < min_height or self.tilt_deg(data) > max_tilt_deg:
             return True
-        return self.ground_contacts(data)[2]
+        return (self.contacts(data) if contacts is None else contacts).touches_above_shanks

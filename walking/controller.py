@@ -155,18 +155,6 @@ class WalkingController:
                 return
         self.tau = nxt
 
-    def _share(self, target: PlannedTargets, side: str) -> float:
-        """Planned share of the weight on the landing foot ``side`` [-].
-
-        The double support hands the weight over: the share grows from 0 at its start to
-        1 at its end (when the other foot lifts), smoothly.
-        """
-        traj = self.planner.trajectory
-        if not traj.support_is_both(self.tau):
-            return 0.0
-        t0, t1 = traj.get_part_t_start(self.tau), traj.get_part_t_end(self.tau)
-        return _smoothstep((self.tau - t0) / max(t1 - t0, 1e-9))
-
     # ---------------------------------------------------------------------- one step
     def step(self, snapshot: Snapshot, estimate: RobotEstimate, advance: bool = True) -> NDArray:
         """One control step; returns the joint targets (``JOINT_NAMES`` order) [rad]."""
@@ -216,11 +204,15 @@ class WalkingController:
         if support != "both":
             self._support = support
         stance = self._support
+        # Progress through the current support: the swing in single support; in double
+        # support, the planned share of the weight on the landing foot, from 0 at its start
+        # to 1 when the other foot lifts (smoothly).
+        t0, t1 = traj.get_part_t_start(tau), traj.get_part_t_end(tau)
+        progress = (tau - t0) / max(t1 - t0, 1e-9)
+        share = _smoothstep(progress) if support == "both" else 0.0
         if stance is not None and support != "both":
             swing = _OTHER[stance]
-            t0, t1 = traj.get_part_t_start(tau), traj.get_part_t_end(tau)
-            sigma = (tau - t0) / max(t1 - t0, 1e-9)
-            if self._landing is None and sigma >= p.start_fraction:
+            if self._landing is None and progress >= p.start_fraction:
                 record = LandingRecord(
                     side=swing,
                     start_time=t,
@@ -239,11 +231,7 @@ class WalkingController:
         landing = self._landing
         if stance is not None and (support != "both" or landing is not None):
             swing = _OTHER[stance]
-            if support != "both":
-                t0, t1 = traj.get_part_t_start(tau), traj.get_part_t_end(tau)
-                sigma = _smoothstep((tau - t0) / max(t1 - t0, 1e-9))
-            else:
-                sigma = 1.0
+            sigma = _smoothstep(progress) if support != "both" else 1.0
             if p.enabled:
                 # From where it lifted off to the predicted ground: the stance foot's.
                 predicted = self.felt[stance] + self._frame_above_ground
@@ -252,7 +240,6 @@ class WalkingController:
             else:
                 z_ref = T[swing][2, 3] + self.offset[swing]  # the flat ground of the start
             if landing is not None:
-                share = self._share(target, swing) if support == "both" else 0.0
                 # Past the planned touchdown: the clock is at (or held at) the end of the swing.
                 past = support == "both" or self.tau + 0.5 * self.dt >= self._touchdown_tau
                 x2 = landing.step(t, estimate.load(swing), z_ref, past, share, self.weight)
@@ -320,10 +307,9 @@ class WalkingController:
             and landing is not None
             and landing.record.touchdown_time
         ):
-            s = self._share(target, landing.record.side)
             felt_new = self._felt_height(self._felt_candidate)
             h_new = h if felt_new is None else felt_new
-            h = (1 - s) * h + s * h_new
+            h = (1 - share) * h + share * h_new
         a = 1.0 - math.exp(-self.dt / p.com_height_time_constant)
         self._com_height += a * (h - self._com_height)
         for side in FOOT_SIDES:

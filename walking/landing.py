@@ -48,14 +48,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pcfs.errors import InvalidParameterError, check_non_negative, check_positive
-from pcfs.landing import (
-    ComplianceController,
-    LandingController,
-    LowPassFilter,
-    PIController,
-    PIDController,
-    PositionController,
-)
+from pcfs.landing import LandingController, LandingGains, LowPassFilter, make_controller
 
 __all__ = ["LANDING_MODES", "FootLanding", "LandingParams", "LandingRecord"]
 
@@ -124,13 +117,9 @@ class LandingParams:
 
     def make_controller(self, period: float) -> LandingController:
         """The :mod:`pcfs.landing` controller of this mode (``off``: position control)."""
-        if self.mode == "pi":
-            return PIController(self.kp, self.ki, period, integral_limit=self.reach_limit)
-        if self.mode == "pid":
-            return PIDController(self.kp, self.ki, self.kd, period, integral_limit=self.reach_limit)
-        if self.mode == "compliance":
-            return ComplianceController(self.kc, period)
-        return PositionController(period)
+        gains = LandingGains(kp=self.kp, ki=self.ki, kd=self.kd, kc=self.kc)
+        name = "position" if self.mode == "off" else self.mode
+        return make_controller(name, gains, period, integral_limit=self.reach_limit)
 
 
 @dataclass

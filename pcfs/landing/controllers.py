@@ -222,16 +222,25 @@ def make_controller(
     name: str,
     gains: LandingGains = DEFAULT_GAINS,
     period: float = DEFAULT_PERIOD,
+    integral_limit: float = np.inf,
 ) -> LandingController:
     """Build a registered controller from its name and a gain set.
+
+    Args:
+        name: One of :data:`CONTROLLERS`.
+        gains: The gains.
+        period: Control period T [s].
+        integral_limit: Reach limit ``|K_I q|`` of the integral (``pi``, ``pid``) [m].
 
     Raises:
         UnknownControllerError: ``name`` is not one of :data:`CONTROLLERS`.
     """
     if name == "pi":
-        return PIController(kp=gains.kp, ki=gains.ki, period=period)
+        return PIController(kp=gains.kp, ki=gains.ki, period=period, integral_limit=integral_limit)
     if name == "pid":
-        return PIDController(kp=gains.kp, ki=gains.ki, kd=gains.kd, period=period)
+        return PIDController(
+            kp=gains.kp, ki=gains.ki, kd=gains.kd, period=period, integral_limit=integral_limit
+        )
     if name == "position":
         return PositionController(period=period)
     if name == "compliance":
