@@ -261,7 +261,7 @@ def scene_spec(params: BipedModelParams = BipedModelParams(), terrain=None) -> m
     _add_floor(spec, params)
     start_height = 0.0
     if terrain is not None:
-        terrain.add_to(spec)
+        terrain.add_to(spec, params.contact_solref, params.floor_friction)
         start_height = terrain.height_at(0.0)
     _add_stand_key(spec, params, start_height)
     return spec

@@ -73,9 +73,28 @@ class Terrain:
                 heights.append((x - r.x0) * math.tan(r.angle))
         return max(heights, default=0.0)
 
-    def add_to(self, spec: mujoco.MjSpec) -> None:
-        """Add the terrain to a scene spec: ``terrain_<i>`` geoms, ``terrain_soft_<i>`` plates."""
+    def add_to(
+        self,
+        spec: mujoco.MjSpec,
+        solref: tuple[float, float] = (0.004, 1.0),
+        friction: float = 1.0,
+    ) -> None:
+        """Add the terrain to a scene spec: ``terrain_<i>`` geoms, ``terrain_soft_<i>`` plates.
+
+        Args:
+            spec: The scene.
+            solref: Contact time constant [s] and damping ratio [-] of every terrain
+                surface: the floor's, so that a step is as hard as the ground (MuJoCo's
+                default, 0.02 s, would let the toes sink millimetres into it).
+            friction: Sliding friction coefficient [-] (the floor's).
+        """
         rgba = [0.55, 0.5, 0.45, 1.0]
+        contact = {
+            "contype": 1,
+            "conaffinity": 0,
+            "solref": list(solref),
+            "friction": [friction, 0.005, 0.0001],
+        }
         for i, block in enumerate(self.blocks):
             if block.height <= 0.0:
                 continue
@@ -84,8 +103,7 @@ class Terrain:
                 type=mujoco.mjtGeom.mjGEOM_BOX,
                 size=[0.5 * (block.x1 - block.x0), HALF_WIDTH, 0.5 * block.height],
                 pos=[0.5 * (block.x0 + block.x1), 0.0, 0.5 * block.height],
-                contype=1,
-                conaffinity=0,
+                **contact,
                 rgba=rgba,
             )
         thickness = 0.2  # ramp slab [m]
@@ -99,8 +117,7 @@ class Terrain:
                 size=[0.5 * ramp.length / c, HALF_WIDTH, 0.5 * thickness],
                 pos=center.tolist(),
                 quat=[math.cos(-0.5 * ramp.angle), 0.0, math.sin(-0.5 * ramp.angle), 0.0],
-                contype=1,
-                conaffinity=0,
+                **contact,
                 rgba=rgba,
             )
         for i, patch in enumerate(self.soft):
@@ -126,8 +143,7 @@ class Terrain:
                 type=mujoco.mjtGeom.mjGEOM_BOX,
                 size=[0.5 * (patch.x1 - patch.x0) - 0.002, HALF_WIDTH, half],
                 mass=patch.mass,
-                contype=1,
-                conaffinity=0,
+                **contact,
                 rgba=[0.45, 0.55, 0.4, 1.0],
             )
 
@@ -233,7 +249,7 @@ TERRAINS = {
 def make_terrain(
     name: str,
     height: float = 0.04,
-    distance: float = 1.1,
+    distance: float = 1.175,
     seed: int = 0,
     angle: float = math.radians(10.0),
     stiffness: float = 2.0e4,

@@ -83,3 +83,19 @@ def test_soft_plate_sinks_by_weight_over_stiffness():
     mj.mj_step(model, data, nstep=3000)
     sink = -data.qpos[model.joint("terrain_soft_0_z").qposadr[0]]
     assert sink == pytest.approx(10.0 * 9.81 / 2e4, rel=0.02)
+
+
+@pytest.mark.parametrize("name", ["step-up", "slope", "soft"])
+def test_terrain_surfaces_are_as_hard_as_the_floor(name):
+    """Every terrain geom has the floor's contact time constant and friction (MuJoCo's
+    default 20 ms contacts would let the toes sink into a step more than into the floor)."""
+    from biped.model import BipedModelParams
+
+    params = BipedModelParams()
+    model = compile_scene(params, make_terrain(name, 0.04))
+    floor = model.geom("floor").id
+    terrain = [i for i in range(model.ngeom) if model.geom(i).name.startswith("terrain")]
+    assert terrain
+    for i in terrain:
+        np.testing.assert_allclose(model.geom_solref[i], params.contact_solref, atol=1e-12)
+        np.testing.assert_allclose(model.geom_friction[i], model.geom_friction[floor], atol=1e-12)

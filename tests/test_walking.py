@@ -196,10 +196,10 @@ def test_weight_share_reference():
 
 
 def test_crosses_an_unknown_step_up_where_the_flat_walker_falls():
-    """Issue 6: +4 cm step 1.1 m ahead, unknown to the planner. With the PI landing the G1
-    crosses it and its largest touchdown force is at most half that of the flat-ground
-    walker (off), which falls. Felt heights within 10 mm toe by toe (edge landings
-    included; the README gives the figures over several edge phases)."""
+    """Issue 6: +4 cm step 1.175 m ahead, unknown to the planner. With the PI landing the
+    G1 crosses it and its largest touchdown force is at most half that of the flat-ground
+    walker (off), which falls. Felt heights within the issue's 5 mm, toe by toe, at every
+    landing (the README gives the figures over all edge phases)."""
     from biped.episodes import run_course
 
     pi = run_course("step-up", 0.04, landing="pi")
@@ -207,7 +207,7 @@ def test_crosses_an_unknown_step_up_where_the_flat_walker_falls():
     assert pi.crossed and not pi.fell
     assert off.fell and not off.crossed
     assert pi.peak_impact_N <= 0.5 * off.peak_impact_N
-    assert pi.max_landing_height_error_m <= 0.010
+    assert pi.max_landing_height_error_m <= 0.005
     assert pi.landings >= 10 and pi.mean_force_convergence_s < 0.2
 
 
@@ -216,3 +216,75 @@ def test_crosses_an_unknown_step_down():
 
     pi = run_course("step-down", 0.04, landing="pi")
     assert pi.crossed and not pi.fell and pi.waited_s > 0.0
+    assert pi.max_landing_height_error_m <= 0.005
+
+
+def _stance_estimate(forces, z, pitch: float = 0.0):
+    """A stand-in estimate of the right foot: toe loads [N], contact heights [m], pitch."""
+    from types import SimpleNamespace
+
+    c, s = np.cos(pitch), np.sin(pitch)
+    T = np.eye(4)
+    T[:3, :3] = [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]
+    contacts = np.zeros((4, 3))
+    contacts[:, 2] = z
+    foot = SimpleNamespace(forces=np.asarray(forces, dtype=float))
+    return SimpleNamespace(
+        feet={"right": foot}, contacts={"right": contacts}, T_world_feet={"right": T}
+    )
+
+
+@pytest.fixture(scope="module")
+def walker():
+    from walking import WalkingController
+
+    return WalkingController()
+
+
+def test_stance_foot_takes_the_ground_tilt_once_all_toes_bear(walker):
+    """A stance foot held at a conformed pitch (0.14 rad) whose toe slipped off the edge
+    stands flat on four toes: the held tilt follows the measured one by the first-order
+    law tilt += (1 - exp(-dt / tau)) error, until within retilt_threshold; with two toes
+    bearing, or an error inside the threshold, it is left alone."""
+    p = walker.landing_params
+    a = 1.0 - np.exp(-walker.dt / p.retilt_time_constant)
+    flat = _stance_estimate([80.0] * 4, [0.0] * 4, pitch=0.0)
+    walker.tilt["right"] = np.array([0.0, 0.14])
+    expected = 0.14
+    for _ in range(200):
+        walker._retilt("right", flat, np.eye(4))
+        if expected > p.retilt_threshold:
+            expected -= a * expected
+    assert walker.tilt["right"][1] == pytest.approx(expected, abs=1e-12)
+    assert 0.0 < walker.tilt["right"][1] <= p.retilt_threshold
+    walker.tilt["right"] = np.array([0.0, 0.14])
+    walker._retilt("right", _stance_estimate([80.0, 80.0, 0.0, 0.0], [0.0] * 4), np.eye(4))
+    assert walker.tilt["right"][1] == 0.14  # on two toes: the foot may be rolling
+    walker._retilt("right", _stance_estimate([80.0] * 4, [0.0] * 4, pitch=0.12), np.eye(4))
+    assert walker.tilt["right"][1] == 0.14  # 0.02 rad inside the threshold
+
+
+def test_toes_that_bear_after_landing_are_felt_through_the_felt_ones(walker):
+    """A foot landed on its rear toes (felt 0.024 m, odometry 0.030 m: correction -6 mm)
+    rolls onto its front toes (odometry 0.050 m): they are felt at 0.044 m, and the foot's
+    felt height becomes the load-weighted mean of its four toes."""
+    walker.felt_toes["right"] = np.array([np.nan, np.nan, 0.024, 0.024])
+    forces = [100.0, 100.0, 300.0, 300.0]
+    walker._fill_felt_toes(_stance_estimate(forces, [0.050, 0.050, 0.030, 0.030]), "right")
+    np.testing.assert_allclose(walker.felt_toes["right"], [0.044, 0.044, 0.024, 0.024], atol=1e-12)
+    expected = (2 * 100.0 * 0.044 + 2 * 300.0 * 0.024) / 800.0
+    assert walker.felt["right"] == pytest.approx(expected, abs=1e-12)
+
+
+def test_a_support_toe_that_stops_bearing_is_felt_anew(walker):
+    """Front toes felt on a step's top (0.048 m) slip to the lower level: unloaded (under
+    refeel_force) they are forgotten; bearing again they are felt through the rear toes
+    (felt 0.024 m, odometry 0.030 m: correction -6 mm), so the felt ground does not keep
+    the top they slipped off."""
+    walker.felt_toes["right"] = np.array([0.048, 0.048, 0.024, 0.024])
+    slipping = _stance_estimate([0.0, 0.0, 150.0, 150.0], [0.05, 0.05, 0.03, 0.03])
+    walker._fill_felt_toes(slipping, "right")
+    assert np.isnan(walker.felt_toes["right"][:2]).all()
+    walker._fill_felt_toes(_stance_estimate([100.0] * 4, [0.030] * 4), "right")
+    np.testing.assert_allclose(walker.felt_toes["right"], [0.024] * 4, atol=1e-12)
+    assert walker.felt["right"] == pytest.approx(0.024, abs=1e-12)

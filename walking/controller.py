@@ -222,6 +222,8 @@ class WalkingController:
                 self.landings.append(record)
                 self._touchdown_tau = t1
                 self._landing = FootLanding(p, self.dt, record, estimate.load(swing))
+        if p.enabled and stance is not None:
+            self._retilt(stance, estimate, T[stance])
         # Heights: stance feet at their frozen offsets, the swing foot from its lift-off
         # offset to the predicted ground, then under force control.
         z_cmd = {}
@@ -325,17 +327,49 @@ class WalkingController:
         ankle stiffens again around it.
         """
         self.offset[side] = x2 - float(T_plan[2, 3])
-        R = T_plan[:3, :3].T @ estimate.T_world_feet[side][:3, :3]
-        tilt = np.array([math.atan2(R[2, 1], R[1, 1]), math.atan2(R[0, 2], R[0, 0])])
+        tilt = self._measured_tilt(side, estimate, T_plan)
         p_max = self.landing_params.max_tilt
         self.tilt[side] = np.clip(tilt, -p_max, p_max)
         for joint in ("ankle_pitch", "ankle_roll"):
             self.servo_scale[self._joint_index[f"{side}_{joint}_joint"]] = 1.0
         self._frozen = True
 
+    def _measured_tilt(self, side: str, estimate: RobotEstimate, T_plan: NDArray) -> NDArray:
+        """The foot's measured (roll, pitch) from the plan's orientation [rad]."""
+        R = T_plan[:3, :3].T @ estimate.T_world_feet[side][:3, :3]
+        return np.array([math.atan2(R[2, 1], R[1, 1]), math.atan2(R[0, 2], R[0, 0])])
+
+    def _retilt(self, side: str, estimate: RobotEstimate, T_plan: NDArray) -> None:
+        """A stance foot whose ground moved under it takes the ground's tilt.
+
+        A toe that slips off a step edge turns the whole foot, and with it the stiff leg
+        and the trunk. Once all four toes bear on the ground again, the foot's measured
+        orientation is the ground's: the held tilt follows it (beyond
+        ``retilt_threshold``, with ``retilt_time_constant``), so that the whole-body IK
+        turns the ankle and the trunk stands upright again.
+        """
+        p = self.landing_params
+        if not np.all(_loaded_toes(estimate, side)):
+            return
+        error = self._measured_tilt(side, estimate, T_plan) - self.tilt[side]
+        if float(np.max(np.abs(error))) <= p.retilt_threshold:
+            return
+        a = 1.0 - math.exp(-self.dt / p.retilt_time_constant)
+        self.tilt[side] = np.clip(self.tilt[side] + a * error, -p.max_tilt, p.max_tilt)
+
     def _fill_felt_toes(self, estimate: RobotEstimate, side: str) -> None:
-        """Feel the newly loaded toes of a support foot against its toes already felt."""
+        """Feel the newly loaded toes of a support foot against its toes already felt.
+
+        A toe that stops bearing (below ``refeel_force``: it lifted, or slipped off a step
+        edge) is forgotten, and felt anew when it bears again: the felt ground stays the
+        ground the toes stand on. Without this a toe that slipped down keeps its old,
+        higher felt height, the next landing is measured against it, and the felt
+        ground ratchets upward over a course. The foot's felt height (the next landing's
+        prediction) then includes the toes felt anew.
+        """
         felt = self.felt_toes[side]
+        forces = np.asarray(estimate.feet[side].forces, dtype=float)
+        felt[forces < self.landing_params.refeel_force] = np.nan
         loaded = _loaded_toes(estimate, side)
         known = loaded & np.isfinite(felt)
         new = loaded & ~np.isfinite(felt)
@@ -344,6 +378,10 @@ class WalkingController:
         z = estimate.contacts[side][:, 2]
         correction = float(np.mean(felt[known] - z[known]))
         felt[new] = z[new] + correction
+        if self.landing_params.enabled:
+            height = _weighted_height(felt, forces, np.isfinite(felt))
+            if height is not None:
+                self.felt[side] = height
 
     def _felt_height(self, toes: NDArray | None) -> float | None:
         """The felt height of a foot from its felt toes (load-weighted)."""

@@ -38,6 +38,11 @@ the toes that touched turns the foot until all four share it, on an edge or a sl
 way the paper's foot conforms passively. When the foot becomes the stance foot its
 orientation as it conformed is taken as its stance orientation, the ankle stiffens around
 it, and the tilt is unwound during the foot's next swing.
+
+A toe resting on an edge can slip off it during the stance: the foot turns, and the stiff
+leg and the trunk turn with it. Once all four toes bear again, the stance foot's measured
+orientation is the ground's, and the held tilt follows it (``retilt_threshold``,
+``retilt_time_constant``), so that the whole-body IK stands the trunk up again.
 """
 
 from __future__ import annotations
@@ -87,11 +92,24 @@ class LandingParams:
     ankle_compliance: float = 0.015  # ankle servo stiffness scale after touchdown [-]
     conform_time: float = 0.15  # longest wait for all four toes to touch [s]
     max_tilt: float = 0.35  # largest stance foot tilt from the plan [rad]
+    refeel_force: float = 5.0  # a support toe below this load is felt anew when it bears [N]
+    retilt_threshold: float = 0.03  # stance foot tilt error that re-takes its tilt [rad]
+    retilt_time_constant: float = 0.03  # stance tilt following the measured one [s]
 
     def __post_init__(self) -> None:
         if self.mode not in LANDING_MODES:
             raise InvalidParameterError("landing", self.mode, f"one of {', '.join(LANDING_MODES)}")
-        for name in ("kp", "ki", "kd", "max_wait", "force_ramp_time", "max_tilt", "adjust_hold"):
+        for name in (
+            "kp",
+            "ki",
+            "kd",
+            "max_wait",
+            "force_ramp_time",
+            "max_tilt",
+            "adjust_hold",
+            "retilt_threshold",
+            "refeel_force",
+        ):
             check_non_negative(name, getattr(self, name))
         for name in (
             "kc",
@@ -105,6 +123,7 @@ class LandingParams:
             "com_height_time_constant",
             "ankle_compliance",
             "conform_time",
+            "retilt_time_constant",
         ):
             check_positive(name, getattr(self, name))
         if not 0.0 < self.start_fraction < 1.0:
