@@ -851,7 +851,8 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--terrain",
         type=_name_list,
         default=["random-steps"],
-        help="terrain(s), comma-separated (flat, step-up, step-down, stairs, random-steps)",
+        help="terrain(s), comma-separated (flat, step-up, step-down, stairs, random-steps, "
+        "slope, soft)",
     )
     p.add_argument(
         "--heights",
