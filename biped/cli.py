@@ -56,13 +56,13 @@ def _cmd_stand(args: argparse.Namespace) -> int:
     push = None
     if args.push:
         push = Push(args.push, args.push_direction, args.push_time, args.push_duration)
-    frame, box = _video_callback(args.video)
+    video = _video_callback(args.video)
     progress = _Progress(not args.json, "standing")
     result = run_stand(
         duration=args.duration,
         push=push,
         gains=BalanceGains(enabled=not args.no_balance),
-        frame_callback=frame,
+        frame_callback=video,
         progress=progress,
     )
     progress.close()
@@ -74,8 +74,9 @@ def _cmd_stand(args: argparse.Namespace) -> int:
         "balance": not args.no_balance,
         **result.metrics(),
     }
-    if box:
-        out["video"] = str(box[0].write())
+    written = None if video is None else video.write()
+    if written is not None:
+        out["video"] = str(written)
     if args.json:
         print(json.dumps(json_ready(out)))
     else:
@@ -95,17 +96,10 @@ def _cmd_stand(args: argparse.Namespace) -> int:
 def _video_callback(path: str | None):
     """A frame callback that records a video into ``path`` (None: no callback)."""
     if not path:
-        return None, []
-    box: list = []
+        return None
+    from biped.video import FrameVideo
 
-    def frame(sim) -> None:
-        if not box:
-            from biped.video import VideoRecorder
-
-            box.append(VideoRecorder(sim.model, Path(path)))
-        box[0](sim.data)
-
-    return frame, box
+    return FrameVideo(Path(path))
 
 
 def _cmd_walk(args: argparse.Namespace) -> int:
@@ -138,14 +132,14 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         if args.push
         else None
     )
-    frame, box = _video_callback(args.video)
+    video = _video_callback(args.video)
     progress = _Progress(not args.json, "walking")
     result = run_walk(
         command,
         args.duration,
         terrain=terrain,
         push=push,
-        frame_callback=frame,
+        frame_callback=video,
         progress=progress,
         landing=landing,
         feet=args.feet,
@@ -165,8 +159,9 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         "seed": args.seed,
         **result.metrics(),
     }
-    if box:
-        out["video"] = str(box[0].write())
+    written = None if video is None else video.write()
+    if written is not None:
+        out["video"] = str(written)
     if args.log:
         Path(args.log).parent.mkdir(parents=True, exist_ok=True)
         np.savez(args.log, **result.log)

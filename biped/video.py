@@ -13,7 +13,7 @@ import numpy as np
 
 from biped.errors import BipedError
 
-__all__ = ["VideoRecorder"]
+__all__ = ["FrameVideo", "VideoRecorder"]
 
 
 class VideoRecorder:
@@ -70,3 +70,29 @@ class VideoRecorder:
         else:
             imageio.mimsave(self.path, self.frames, fps=self.fps, macro_block_size=8)
         return self.path
+
+
+class FrameVideo:
+    """A ``frame_callback`` for the episodes that records a video of the simulation.
+
+    The :class:`VideoRecorder` is opened on the first frame, when the model is known.
+
+    Args:
+        path: Output file (``.mp4`` or ``.gif``).
+        **options: Passed on to :class:`VideoRecorder` (``fps``, ``width``, ``height``).
+    """
+
+    def __init__(self, path: Path, **options: int) -> None:
+        self.path = Path(path)
+        self.options = options
+        self.recorder: VideoRecorder | None = None
+
+    def __call__(self, sim) -> None:
+        """Record a frame of ``sim`` (a :class:`biped.sim.BipedSim`) if one is due."""
+        if self.recorder is None:
+            self.recorder = VideoRecorder(sim.model, self.path, **self.options)
+        self.recorder(sim.data)
+
+    def write(self) -> Path | None:
+        """Write the frames; returns the path (None: no frame was ever recorded)."""
+        return None if self.recorder is None else self.recorder.write()

@@ -27,6 +27,7 @@ import numpy as np  # noqa: E402
 
 from biped.episodes import WalkResult, run_walk  # noqa: E402
 from biped.terrain import Block, Terrain  # noqa: E402
+from biped.video import FrameVideo  # noqa: E402
 from walking import WalkCommand  # noqa: E402
 from walking.landing import LANDING_MODES  # noqa: E402
 
@@ -75,29 +76,21 @@ def main() -> None:
     parser.add_argument("--headless", action="store_true", help="never open a window (default)")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    recorder = []
-
-    def frame(sim) -> None:
-        if not recorder:
-            from biped.video import VideoRecorder
-
-            recorder.append(
-                VideoRecorder(sim.model, args.out / "steps.mp4", fps=10, width=320, height=240)
-            )
-        recorder[0](sim.data)
-
+    video = (
+        None if args.no_video else FrameVideo(args.out / "steps.mp4", fps=10, width=320, height=240)
+    )
     result = run_walk(
         WalkCommand(vx=0.2),
         args.duration,
         terrain=COURSE,
         landing=args.landing,
-        frame_callback=None if args.no_video else frame,
+        frame_callback=video,
     )
     for key, value in result.metrics().items():
         print(f"{key:28s} {value}")
     print(f"plot: {plot_landings(result, args.out / 'landings.png')}")
-    if recorder:
-        print(f"video: {recorder[0].write()}")
+    if video is not None:
+        print(f"video: {video.write()}")
 
 
 if __name__ == "__main__":

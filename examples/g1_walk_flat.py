@@ -24,6 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from biped.episodes import run_walk  # noqa: E402
+from biped.video import FrameVideo  # noqa: E402
 from walking import WalkCommand  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -59,25 +60,15 @@ def main() -> None:
     parser.add_argument("--headless", action="store_true", help="never open a window (default)")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    recorder = []
-
-    def frame(sim) -> None:
-        if not recorder:
-            from biped.video import VideoRecorder
-
-            recorder.append(
-                VideoRecorder(sim.model, args.out / "walk.mp4", fps=15, width=320, height=240)
-            )
-        recorder[0](sim.data)
-
-    result = run_walk(
-        WalkCommand(vx=args.vx), args.duration, frame_callback=None if args.no_video else frame
+    video = (
+        None if args.no_video else FrameVideo(args.out / "walk.mp4", fps=15, width=320, height=240)
     )
+    result = run_walk(WalkCommand(vx=args.vx), args.duration, frame_callback=video)
     for key, value in result.metrics().items():
         print(f"{key:24s} {value}")
     print(f"plot: {plot_zmp_com(result.log, args.out / 'zmp_com.png')}")
-    if recorder:
-        print(f"video: {recorder[0].write()}")
+    if video is not None:
+        print(f"video: {video.write()}")
 
 
 if __name__ == "__main__":
