@@ -22,18 +22,9 @@ DISTANCES = [1.0 + 0.025 * i for i in range(8)]
 
 def episode(args: tuple) -> dict:
     terrain, height, landing, feet, distance = args
-    from biped.episodes import run_walk
-    from biped.terrain import make_terrain
-    from walking import WalkCommand
+    from biped.episodes import run_course
 
-    course = make_terrain(terrain, height, distance=distance)
-    result = run_walk(
-        WalkCommand(0.2),
-        duration=1.0 + course.goal_x / 0.12,
-        terrain=course,
-        landing=landing,
-        feet=feet,
-    )
+    result = run_course(terrain, height, landing=landing, feet=feet, distance=distance)
     return {
         "terrain": terrain,
         "height_m": height,

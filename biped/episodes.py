@@ -464,6 +464,7 @@ def run_course(
     noise: float = 0.0,
     duration: float | None = None,
     vx: float = 0.2,
+    distance: float | None = None,
     **kwargs,
 ) -> WalkResult:
     """Walk a named terrain course at ``vx`` until its goal (the episode of ``biped stress``).
@@ -477,12 +478,14 @@ def run_course(
         noise: Sensor noise scale.
         duration: Time limit [s]; default: long enough to reach the goal at 60 % of ``vx``.
         vx: Forward speed command [m/s].
+        distance: Where the terrain starts [m] (default: :func:`make_terrain`'s).
         **kwargs: Passed on to :func:`run_walk`.
     """
     from biped.terrain import make_terrain
     from walking import WalkCommand
 
-    course = make_terrain(terrain, height=height, seed=seed)
+    options = {} if distance is None else {"distance": distance}
+    course = make_terrain(terrain, height=height, seed=seed, **options)
     if duration is None:
         goal = course.goal_x if course.goal_x is not None else 3.0
         duration = 1.0 + goal / (0.6 * vx)

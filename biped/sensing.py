@@ -113,21 +113,15 @@ class SensorReader:
         n, rng = self.noise, self._rng
         k = n.scale
         snap.joint_positions[:] += rng.normal(0.0, k * n.joint_position, snap.joint_positions.shape)
-        snap.joint_velocities[:] += rng.normal(0.0, k * n.joint_velocity, 29)
+        snap.joint_velocities[:] += rng.normal(
+            0.0, k * n.joint_velocity, snap.joint_velocities.shape
+        )
         snap.gyro[:] += rng.normal(0.0, k * n.gyro, 3)
         snap.accelerometer[:] += rng.normal(0.0, k * n.accelerometer, 3)
         snap.toe_displacements[:] += rng.normal(0.0, k * n.toe_displacement, (2, 4))
         snap.toe_rates[:] += rng.normal(0.0, k * n.toe_rate, (2, 4))
         # A small random rotation of the orientation: q <- q * (1, δ/2).
-        d = rng.normal(0.0, k * n.orientation, 3) / 2.0
-        w, x, y, z = snap.orientation
-        dq = np.array([1.0, *d])
-        q = np.array(
-            [
-                w * dq[0] - x * dq[1] - y * dq[2] - z * dq[3],
-                w * dq[1] + x * dq[0] + y * dq[3] - z * dq[2],
-                w * dq[2] - x * dq[3] + y * dq[0] + z * dq[1],
-                w * dq[3] + x * dq[2] - y * dq[1] + z * dq[0],
-            ]
-        )
+        dq = np.array([1.0, *(rng.normal(0.0, k * n.orientation, 3) / 2.0)])
+        q = np.zeros(4)
+        mujoco.mju_mulQuat(q, snap.orientation, dq)
         snap.orientation[:] = q / np.linalg.norm(q)

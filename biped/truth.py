@@ -123,28 +123,6 @@ class GroundTruth:
             return GroundContacts(np.zeros((0, 3)), np.zeros((0, 3)), (), other)
         return GroundContacts(np.array(positions), np.array(forces), tuple(toes), other)
 
-    def ground_contacts(self, data: mujoco.MjData) -> tuple[NDArray, NDArray, bool]:
-        """Contacts with the ground.
-
-        Returns:
-            Positions (k, 3) [m], world forces on the robot (k, 3) [N], and whether any
-            geom above the shanks (toes, ankle and knee links) touches the ground.
-        """
-        c = self.contacts(data)
-        return c.positions, c.forces, c.touches_above_shanks
-
-    def foot_contacts(self, data: mujoco.MjData) -> dict[str, tuple[float, float | None]]:
-        """Per foot: vertical ground force on its toes, and their contacts' height."""
-        return self.contacts(data).feet()
-
-    def toe_contact_heights(self, data: mujoco.MjData) -> dict[str, NDArray]:
-        """Per foot, the height of each toe's ground contact (NaN: none) [m]."""
-        return self.contacts(data).toe_heights()
-
-    def cop(self, data: mujoco.MjData) -> NDArray | None:
-        """Centre of pressure of all ground contacts (vertical-force weighted) [m]."""
-        return self.contacts(data).cop()
-
     def fallen(
         self,
         data: mujoco.MjData,

@@ -133,10 +133,10 @@ def test_estimated_contacts_are_the_true_ones_standing():
     for _ in range(200):
         sim.step(sim.data.ctrl.copy())
     estimate = estimator.update(sim.reader.read(sim.data))
-    true = sim.truth.toe_contact_heights(sim.data)
+    true = sim.truth.contacts(sim.data).toe_heights()
     for side in ("left", "right"):
         assert np.all(np.isfinite(true[side]))
         assert np.allclose(estimate.contacts[side][:, 2], true[side], atol=5e-4)
-    forces = sim.truth.foot_contacts(sim.data)
+    forces = sim.truth.contacts(sim.data).feet()
     weight = float(sim.model.body_subtreemass[1]) * 9.81
     assert forces["left"][0] + forces["right"][0] == pytest.approx(weight, rel=0.02)

@@ -256,10 +256,7 @@ class WalkingController:
                     z_cmd[swing] = x2
                     if landing.record.touchdown_time is not None:
                         # A compliant ankle lets the foot conform to the ground.
-                        for joint in ("ankle_pitch", "ankle_roll"):
-                            self.servo_scale[self._joint_index[f"{swing}_{joint}_joint"]] = (
-                                p.ankle_compliance
-                            )
+                        self._set_ankle_scale(swing, p.ankle_compliance)
                         conformed = bool(np.all(_loaded_toes(estimate, swing, 5.0)))
                         late = t - landing.record.touchdown_time >= p.conform_time
                         if past and landing.supporting and (conformed or late):
@@ -330,9 +327,13 @@ class WalkingController:
         tilt = self._measured_tilt(side, estimate, T_plan)
         p_max = self.landing_params.max_tilt
         self.tilt[side] = np.clip(tilt, -p_max, p_max)
-        for joint in ("ankle_pitch", "ankle_roll"):
-            self.servo_scale[self._joint_index[f"{side}_{joint}_joint"]] = 1.0
+        self._set_ankle_scale(side, 1.0)
         self._frozen = True
+
+    def _set_ankle_scale(self, side: str, scale: float) -> None:
+        """Ask for ``scale`` times the nominal stiffness of a foot's ankle servos."""
+        for joint in ("ankle_pitch", "ankle_roll"):
+            self.servo_scale[self._joint_index[f"{side}_{joint}_joint"]] = scale
 
     def _measured_tilt(self, side: str, estimate: RobotEstimate, T_plan: NDArray) -> NDArray:
         """The foot's measured (roll, pitch) from the plan's orientation [rad]."""
