@@ -28,6 +28,26 @@ from pcfs.zmp import CopEstimate, center_of_pressure, combined_zmp, contact_load
 __all__ = ["RobotEstimate", "StateEstimator"]
 
 
+def _robust_mean(steps: NDArray, weights: NDArray, tolerance: float) -> NDArray:
+    """Weighted mean of the rows of ``steps`` within ``tolerance`` of their weighted median.
+
+    The median is taken per axis; rows farther than ``tolerance`` (Euclidean) from it are
+    left out (all are kept if that would leave none).
+    """
+    median = np.array([_weighted_median(steps[:, k], weights) for k in range(steps.shape[1])])
+    keep = np.linalg.norm(steps - median, axis=1) <= tolerance
+    if not keep.any():
+        keep[:] = True
+    return np.average(steps[keep], axis=0, weights=weights[keep])
+
+
+def _weighted_median(values: NDArray, weights: NDArray) -> float:
+    """The value at half the total weight (the lower one on a tie)."""
+    order = np.argsort(values)
+    cumulative = np.cumsum(weights[order])
+    return float(values[order][np.searchsorted(cumulative, 0.5 * cumulative[-1])])
+
+
 def quat_to_matrix(q: NDArray) -> NDArray:
     """Rotation matrix of a unit quaternion ``wxyz``."""
     w, x, y, z = q / np.linalg.norm(q)
@@ -69,6 +89,9 @@ class StateEstimator:
         com_velocity_cutoff: Filter of the CoM velocity [rad/s].
         toe_load_on: Load that anchors a toe [N].
         toe_load_off: Load below which a toe loses its anchor [N].
+        slip_tolerance: An anchored toe whose motion in one update differs from the
+            others' (their weighted median) by more than this is slipping, and is left
+            out of that update [m].
     """
 
     def __init__(
@@ -79,6 +102,7 @@ class StateEstimator:
         com_velocity_cutoff: float = 60.0,
         toe_load_on: float = 15.0,
         toe_load_off: float = 6.0,
+        slip_tolerance: float = 1.0e-3,
     ) -> None:
         self.foot = foot
         self.dt = dt
@@ -86,7 +110,9 @@ class StateEstimator:
         self.toe_load_on, self.toe_load_off = toe_load_on, toe_load_off
         self.robot = load_placo_robot(foot)
         self._velocity = LowPassFilter(com_velocity_cutoff, dt, np.zeros(3))
-        self._anchors: dict[str, NDArray] = self._no_anchors()
+        self.slip_tolerance = slip_tolerance
+        self._anchored = self._no_anchors()
+        self._last_relative: dict[str, NDArray] | None = None
         self._p_base = np.zeros(3)
         self._last_com: NDArray | None = None
         self.estimate: RobotEstimate | None = None
@@ -94,14 +120,15 @@ class StateEstimator:
     def reset(self, snapshot: Snapshot, p_world_base: NDArray) -> RobotEstimate:
         """Start from a known base position (the odometry origin) [m]."""
         self._p_base = np.asarray(p_world_base, dtype=float).copy()
-        self._anchors = self._no_anchors()
+        self._anchored = self._no_anchors()
+        self._last_relative = None
         self._last_com = None
         self._velocity.output = np.zeros(3)
         return self.update(snapshot)
 
     @staticmethod
     def _no_anchors() -> dict[str, NDArray]:
-        return {side: np.full((len(TOES), 3), np.nan) for side in FOOT_SIDES}
+        return {side: np.zeros(len(TOES), dtype=bool) for side in FOOT_SIDES}
 
     def _relative_contacts(self, snapshot: Snapshot) -> dict[str, NDArray]:
         """Toe sphere centres relative to the base origin, world axes, compression included.
@@ -137,21 +164,26 @@ class StateEstimator:
             )
             for i, side in enumerate(FOOT_SIDES)
         }
-        candidates, weights = [], []
+        steps, weights = [], []
+        last = self._last_relative
         for side in FOOT_SIDES:
-            anchors = self._anchors[side]
+            anchored = self._anchored[side]
             for j in range(len(TOES)):
                 load = loads[side][j]
-                held = not np.isnan(anchors[j, 0])
-                if held and load < self.toe_load_off:
-                    anchors[j] = np.nan
-                elif not held and load >= self.toe_load_on:
-                    anchors[j] = self._p_base + relative[side][j]
-                if not np.isnan(anchors[j, 0]):
-                    candidates.append(anchors[j] - relative[side][j])
+                if anchored[j] and load < self.toe_load_off:
+                    anchored[j] = False
+                elif anchored[j] and last is not None:
+                    # An anchored toe stands still: the base moved by minus its motion
+                    # relative to the base.
+                    steps.append(last[side][j] - relative[side][j])
                     weights.append(max(load, 1e-3))
-        if candidates:
-            self._p_base = np.average(np.array(candidates), axis=0, weights=weights)
+                elif not anchored[j] and load >= self.toe_load_on:
+                    anchored[j] = True  # from the next update on
+        if steps:
+            self._p_base = self._p_base + _robust_mean(
+                np.array(steps), np.array(weights), self.slip_tolerance
+            )
+        self._last_relative = relative
         p_base = self._p_base
         # CoM at the estimated state (the placo state has the base at the origin).
         com = np.asarray(self.robot.com_world()) + p_base

@@ -73,8 +73,8 @@ class PcfsFootParams:
     """The biped's PCFS foot: four toes on vertical slide springs under the G1 sole.
 
     Sized for a 33 kg robot: standing on one foot (324 N) compresses each toe by about
-    81 N / 3·10⁴ N/m = 2.7 mm. ``toe_armature`` adds reflected inertia to the slide so that
-    the toe mode, ``sqrt(k / (m + armature))`` = 548 rad/s, stays at ``ω dt < 0.6`` at the
+    81 N / 10⁵ N/m = 0.8 mm. ``toe_armature`` adds reflected inertia to the slide so that
+    the toe mode, ``sqrt(k / (m + armature))`` = 707 rad/s, stays at ``ω dt`` = 0.7 at the
     1 ms physics step.
     """
 
@@ -86,8 +86,9 @@ class PcfsFootParams:
     toe_radius: float = 0.01  # contact sphere [m]
     front_x: float = 0.12  # toes' x in the ankle roll frame [m] (G1 sole spheres)
     rear_x: float = -0.05  # heels' x [m]
-    front_half_width: float = 0.03  # |y| of the front toes [m]
-    rear_half_width: float = 0.025  # |y| of the heels [m]
+    # Wider than the G1's sole spheres (|y| 0.03 and 0.025 m): a 9 cm wide foot (README).
+    front_half_width: float = 0.045  # |y| of the front toes [m]
+    rear_half_width: float = 0.04  # |y| of the heels [m]
 
     def __post_init__(self) -> None:
         for name in (

@@ -140,3 +140,19 @@ def test_estimated_contacts_are_the_true_ones_standing():
     forces = sim.truth.contacts(sim.data).feet()
     weight = float(sim.model.body_subtreemass[1]) * 9.81
     assert forces["left"][0] + forces["right"][0] == pytest.approx(weight, rel=0.02)
+
+
+def test_odometry_leaves_out_a_slipping_toe():
+    """Seven anchored toes agree that the base moved 1 mm forward; one slides 5 mm back
+    (off a step's corner): it is left out, and the base moves by the others' step."""
+    from biped.estimation import _robust_mean
+
+    steps = np.tile([0.001, 0.0, 0.0], (8, 1))
+    steps[3] = [-0.004, 0.0, 0.0]
+    weights = np.full(8, 50.0)
+    weights[3] = 300.0  # even when it carries the most load
+    np.testing.assert_allclose(_robust_mean(steps, weights, 1e-3), [0.001, 0.0, 0.0], atol=1e-15)
+    # Within tolerance every toe counts: the load-weighted mean.
+    steps[3] = [0.0015, 0.0, 0.0]
+    expected = (7 * 50.0 * 0.001 + 300.0 * 0.0015) / (7 * 50.0 + 300.0)
+    assert _robust_mean(steps, weights, 1e-3)[0] == pytest.approx(expected, abs=1e-15)

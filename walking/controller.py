@@ -110,6 +110,11 @@ class WalkingController:
         self._frozen = False  # the landing foot is held (force control ended)
         self._joint_index = {name: i for i, name in enumerate(JOINT_NAMES)}
         self._com_height = 0.0  # CoM height offset following the felt ground [m]
+        # Horizontal correction of each foot's target while it swings (world) [m].
+        self.swing_correction = {side: np.zeros(2) for side in FOOT_SIDES}
+        # Toe positions about the sole centre, foot frame (TOES order, x and y) [m].
+        toes = params.foot.toe_positions()
+        self._toe_xy = np.array([toes[t][:2] for t in TOES]) - params.foot.sole_center()[:2]
         self.timings: dict[str, float] = defaultdict(float)  # wall time per stage [s]
 
     def start(self, snapshot: Snapshot, estimate: RobotEstimate, command: WalkCommand) -> NDArray:
@@ -201,6 +206,7 @@ class WalkingController:
         T = {"left": target.T_world_left.copy(), "right": target.T_world_right.copy()}
         if support != "both" and support != self._support:
             self._new_single_support(support, estimate)
+            self.swing_correction[_OTHER[support]] = np.zeros(2)
         if support != "both":
             self._support = support
         stance = self._support
@@ -264,6 +270,9 @@ class WalkingController:
                             tilt[swing] = self.tilt[swing]
             else:
                 z_cmd[swing] = z_ref
+        if stance is not None and (support != "both" or landing is not None):
+            lifted = support != "both" and progress >= self.gait.foot_rise_ratio
+            self._correct_swing(_OTHER[stance], estimate, T[_OTHER[stance]], landing, lifted)
         # Stance toes that touch down after their foot landed (it rolled onto them) are felt
         # through the foot's toes already felt, from the same snapshot.
         for side in FOOT_SIDES:
@@ -317,6 +326,36 @@ class WalkingController:
                 T[side][:3, :3] = T[side][:3, :3] @ _tilt_matrix(tilt[side])
         return T["left"], T["right"]
 
+    def _correct_swing(
+        self,
+        side: str,
+        estimate: RobotEstimate,
+        T_target: NDArray,
+        landing: FootLanding | None,
+        lifted: bool,
+    ) -> None:
+        """Swing foot placement: an integral of the horizontal error while the foot is in the air.
+
+        The stance leg's servos yield under the robot's weight, and a swing foot tracked
+        in joint space lands centimetres from its footstep (inward: the stance hip sags).
+        Once the foot has risen (``lifted``: past the swing's rise) and while it is off the
+        ground, its target moves by ``c``,
+        ``ċ = (p_target − p_measured) / τ``, bounded by ``swing_feedback_limit``; once it
+        touches, ``c`` is held (the foot is not dragged over the ground) until the foot
+        becomes the stance foot.
+        """
+        g = self.gait
+        c = self.swing_correction[side]
+        touched = landing is not None and landing.record.touchdown_time is not None
+        airborne = estimate.load(side) < self.landing_params.touch_force and not touched
+        if g.swing_feedback_time_constant > 0.0 and airborne and lifted:
+            error = T_target[:2, 3] - estimate.T_world_feet[side][:2, 3]
+            c += (self.dt / g.swing_feedback_time_constant) * error
+            norm = float(np.linalg.norm(c))
+            if norm > g.swing_feedback_limit:
+                c *= g.swing_feedback_limit / norm
+        T_target[:2, 3] += c
+
     def _freeze(self, side: str, estimate: RobotEstimate, T_plan: NDArray, x2: float) -> None:
         """End the force control of a landed foot: hold its height and its orientation.
 
@@ -325,10 +364,40 @@ class WalkingController:
         """
         self.offset[side] = x2 - float(T_plan[2, 3])
         tilt = self._measured_tilt(side, estimate, T_plan)
+        loaded = _loaded_toes(estimate, side, 5.0)
+        if 2 <= int(loaded.sum()) < len(TOES):
+            tilt = self._contact_tilt(estimate.contacts[side][:, 2], loaded, tilt[1])
         p_max = self.landing_params.max_tilt
         self.tilt[side] = np.clip(tilt, -p_max, p_max)
         self._set_ankle_scale(side, 1.0)
         self._frozen = True
+
+    def _contact_tilt(self, heights: NDArray, loaded: NDArray, pitch: float) -> NDArray:
+        """The foot tilt that keeps its loaded toes where they stand, and least roll.
+
+        A foot that did not conform on all four toes sits on two or three: rolled about a
+        diagonal, say, by the compliant ankle, with a toe of each side in the air. Its
+        orientation then says little about the ground's. Small tilts ``t = (roll, pitch)``
+        move a toe at ``(x, y)`` about the sole centre by ``y·roll − x·pitch``; the tilt
+        kept is the one that reproduces the loaded toes' height differences ``A t = b``
+        nearest, in the metric ``W = diag(roll_weight, 1)``, to no roll and the measured
+        pitch ``t₀``: ``t = t₀ + W⁻¹Aᵀ(A W⁻¹Aᵀ)⁺(b − A t₀)``. The ground is taken level across
+        the foot unless its toes say otherwise.
+
+        Args:
+            heights: Contact heights of the toes (``TOES`` order) [m].
+            loaded: Which toes bear.
+            pitch: The foot's measured pitch [rad].
+        """
+        index = np.flatnonzero(loaded)
+        ref, rest = index[0], index[1:]
+        xy = self._toe_xy
+        A = np.column_stack([xy[rest, 1] - xy[ref, 1], -(xy[rest, 0] - xy[ref, 0])])
+        b = heights[rest] - heights[ref]
+        t0 = np.array([0.0, pitch])
+        w_inv = np.diag([1.0 / self.landing_params.roll_weight, 1.0])
+        gain = w_inv @ A.T @ np.linalg.pinv(A @ w_inv @ A.T)
+        return t0 + gain @ (b - A @ t0)
 
     def _set_ankle_scale(self, side: str, scale: float) -> None:
         """Ask for ``scale`` times the nominal stiffness of a foot's ankle servos."""

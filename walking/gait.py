@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import placo
 
-from pcfs.errors import InvalidParameterError, check_finite, check_positive
+from pcfs.errors import InvalidParameterError, check_finite, check_non_negative, check_positive
 
 __all__ = ["GaitParams", "WalkCommand"]
 
@@ -25,7 +25,7 @@ class GaitParams:
     foot_rise_ratio: float = 0.2  # share of the swing spent lifting / lowering [-]
     feet_spacing: float = 0.237  # lateral distance between the feet [m] (G1 stance)
     foot_length: float = 0.17  # support polygon length [m] (G1 sole contacts)
-    foot_width: float = 0.06  # support polygon width [m]
+    foot_width: float = 0.09  # support polygon width [m]
     zmp_margin: float = 0.02  # ZMP kept this far inside the support [m]
     steps_ahead: int = 6  # footsteps planned ahead at each replan [-]
     replan_period: float = 0.5  # time between replans [s]
@@ -35,6 +35,8 @@ class GaitParams:
     step_adjust_gain: float = 2.0  # footstep shift per metre of DCM error [-]
     step_adjust_threshold: float = 0.05  # DCM error that triggers a step adjustment [m]
     step_adjust_interval: float = 0.1  # at most one adjustment per this time [s]
+    swing_feedback_time_constant: float = 0.0  # swing foot placement integral (0: off) [s]
+    swing_feedback_limit: float = 0.04  # largest swing foot placement correction [m]
 
     def __post_init__(self) -> None:
         for name in (
@@ -48,8 +50,10 @@ class GaitParams:
             "max_dx",
             "max_dy",
             "max_dtheta",
+            "swing_feedback_limit",
         ):
             check_positive(name, getattr(self, name))
+        check_non_negative("swing_feedback_time_constant", self.swing_feedback_time_constant)
         for name in ("single_support_timesteps", "planned_timesteps", "steps_ahead"):
             value = getattr(self, name)
             if int(value) != value or value < 1:

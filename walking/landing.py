@@ -95,6 +95,7 @@ class LandingParams:
     refeel_force: float = 5.0  # a support toe below this load is felt anew when it bears [N]
     retilt_threshold: float = 0.03  # stance foot tilt error that re-takes its tilt [rad]
     retilt_time_constant: float = 0.03  # stance tilt following the measured one [s]
+    roll_weight: float = 10.0  # a partly landed foot's roll against its pitch [-]
 
     def __post_init__(self) -> None:
         if self.mode not in LANDING_MODES:
@@ -124,6 +125,7 @@ class LandingParams:
             "ankle_compliance",
             "conform_time",
             "retilt_time_constant",
+            "roll_weight",
         ):
             check_positive(name, getattr(self, name))
         if not 0.0 < self.start_fraction < 1.0:
