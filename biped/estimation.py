@@ -8,17 +8,23 @@
   its anchors). The base follows as ``anchor - (contact relative to the base)``, the toes'
   measured compression included, load-weighted over the anchored toes. Per toe rather than
   per foot, so that a foot rolling onto its front toes does not drag the estimate.
+  The ground gives under a toe's load (``ground_compliance``): the anchor is the ground's
+  unloaded surface, and a toe's contact sits under it by the compliance times its load.
+  Without this, a toe felt lightly loaded reads higher than the same ground under a
+  heavily loaded toe, and the felt ground creeps up landing after landing.
 * CoM: placo's, at the estimated state; its velocity by a filtered finite difference.
 * ZMP: :mod:`pcfs.zmp` over the eight toes, their loads from the spring displacements.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
+from biped.errors import BipedError
 from biped.g1 import FOOT_SIDES, TOES, PcfsFootParams
 from biped.kinematics import load_placo_robot, placo_frame, set_placo_state
 from biped.sensing import Snapshot
@@ -71,7 +77,7 @@ class RobotEstimate:
     v_world_com: NDArray  # (3,) [m/s]
     zmp: NDArray | None  # (3,) ZMP from the springs [m], None when unloaded
     feet: dict[str, CopEstimate]  # per-foot centre of pressure and load
-    contacts: dict[str, NDArray]  # per-foot (4, 3) contact points in the world [m]
+    contacts: dict[str, NDArray]  # per-foot (4, 3) contact points, unloaded ground [m]
     T_world_feet: dict[str, NDArray]  # per-foot pose of the foot frame (unloaded toes)
 
     def load(self, side: str) -> float:
@@ -92,6 +98,10 @@ class StateEstimator:
         slip_tolerance: An anchored toe whose motion in one update differs from the
             others' (their weighted median) by more than this is slipping, and is left
             out of that update [m].
+        ground_compliance: How far the ground gives under a toe, per newton of its load
+            [m/N]. The default is the scenes' rigid ground (MuJoCo contacts with a 4 ms
+            time constant) as measured under the toes of a walking G1: the median of
+            penetration over normal force, 3.6e-6 m/N (0.36 mm under a 100 N toe).
     """
 
     def __init__(
@@ -103,6 +113,7 @@ class StateEstimator:
         toe_load_on: float = 15.0,
         toe_load_off: float = 6.0,
         slip_tolerance: float = 1.0e-3,
+        ground_compliance: float = 3.6e-6,
     ) -> None:
         self.foot = foot
         self.dt = dt
@@ -111,6 +122,11 @@ class StateEstimator:
         self.robot = load_placo_robot(foot)
         self._velocity = LowPassFilter(com_velocity_cutoff, dt, np.zeros(3))
         self.slip_tolerance = slip_tolerance
+        if not (math.isfinite(ground_compliance) and ground_compliance >= 0.0):
+            raise BipedError(
+                f"ground_compliance must be finite and >= 0 [m/N], got {ground_compliance!r}"
+            )
+        self.ground_compliance = ground_compliance
         self._anchored = self._no_anchors()
         self._last_relative: dict[str, NDArray] | None = None
         self._p_base = np.zeros(3)
@@ -164,6 +180,10 @@ class StateEstimator:
             )
             for i, side in enumerate(FOOT_SIDES)
         }
+        # The ground's unloaded surface under each toe, relative to the base: the contact
+        # point raised by the ground's give under the toe's load.
+        for side in FOOT_SIDES:
+            relative[side][:, 2] += self.ground_compliance * np.maximum(loads[side], 0.0)
         steps, weights = [], []
         last = self._last_relative
         for side in FOOT_SIDES:
@@ -190,7 +210,7 @@ class StateEstimator:
         if self._last_com is not None:
             self._velocity.update((com - self._last_com) / self.dt)
         self._last_com = com
-        # Contact points: under the sphere centres by one radius.
+        # Contact points on the unloaded ground: under the sphere centres by one radius.
         down = np.array([0.0, 0.0, self.foot.toe_radius])
         contacts = {side: relative[side] + p_base - down for side in FOOT_SIDES}
         feet_poses = {}

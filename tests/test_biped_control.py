@@ -123,10 +123,10 @@ def test_servo_scale_changes_the_gains_and_is_validated():
 
 
 def test_estimated_contacts_are_the_true_ones_standing():
-    """The toes' compression lifts them up the foot: the estimated contact points sit on
-    the true ones (MuJoCo's contact positions, the middle of a soft contact's 0.3 mm or so
-    of penetration), within 0.5 mm. (With the compression's sign wrong they sat 0.8 mm
-    low.)"""
+    """The toes' compression lifts them up the foot: the estimated contact points (on the
+    unloaded ground) sit within 0.5 mm of the true ones (MuJoCo's contact positions, the
+    middle of a soft contact's 0.2 mm or so of penetration). (With the compression's sign
+    wrong they sat 0.8 mm low.)"""
     sim = BipedSim()
     estimator = StateEstimator(dt=0.001)
     estimate = estimator.reset(sim.reader.read(sim.data), sim.truth.base_position(sim.data))
@@ -156,3 +156,28 @@ def test_odometry_leaves_out_a_slipping_toe():
     steps[3] = [0.0015, 0.0, 0.0]
     expected = (7 * 50.0 * 0.001 + 300.0 * 0.0015) / (7 * 50.0 + 300.0)
     assert _robust_mean(steps, weights, 1e-3)[0] == pytest.approx(expected, abs=1e-15)
+
+
+def test_ground_compliance_is_the_ground_give_under_the_toes():
+    """The estimator's default ground compliance against MuJoCo's: each standing toe's
+    penetration over its normal force (4.0 to 4.5e-6 m/N at 38 to 44 N; its median over a
+    walk, loads to 300 N, is the default 3.6e-6 m/N), within 25 %. A bad value is named."""
+    import mujoco
+
+    from biped.errors import BipedError
+
+    sim = BipedSim()
+    for _ in range(200):
+        sim.step(sim.data.ctrl.copy())
+    ratios, force = [], np.zeros(6)
+    for i in range(sim.data.ncon):
+        contact = sim.data.contact[i]
+        names = (sim.model.geom(contact.geom1).name, sim.model.geom(contact.geom2).name)
+        if any("toe" in name for name in names):
+            mujoco.mj_contactForce(sim.model, sim.data, i, force)
+            ratios.append(-contact.dist / force[0])
+    assert len(ratios) == 8
+    default = StateEstimator(dt=0.001).ground_compliance
+    assert default == pytest.approx(float(np.median(ratios)), rel=0.25)
+    with pytest.raises(BipedError, match="-1e-06"):
+        StateEstimator(dt=0.001, ground_compliance=-1e-6)

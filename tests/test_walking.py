@@ -116,8 +116,12 @@ def test_push_while_walking(direction, start):
 
 @pytest.mark.slow
 def test_walks_thirty_seconds():
+    """30 s on flat ground. The felt ground stays at the floor's height: worst felt toe
+    within 2 mm of MuJoCo's contacts (measured 0.7 mm; with the ground's give under the
+    toes left out of the estimate the felt toes crept up to 16.8 mm)."""
     result = run_walk(WalkCommand(0.2), duration=30.0)
     assert not result.fell and result.distance_m > 5.0
+    assert result.max_landing_height_error_m <= 0.002
 
 
 # ---------------------------------------------------------------- issue 6: landing phase
@@ -278,6 +282,17 @@ def test_toes_that_bear_after_landing_are_felt_through_the_felt_ones(walker):
     np.testing.assert_allclose(walker.felt_toes["right"], [0.044, 0.044, 0.024, 0.024], atol=1e-12)
     expected = (2 * 100.0 * 0.044 + 2 * 300.0 * 0.024) / 800.0
     assert walker.felt["right"] == pytest.approx(expected, abs=1e-12)
+
+
+def test_odometry_correction_is_the_load_weighted_felt_minus_estimated_height(walker):
+    """Toes felt at 0.024 m, estimated at 0.030 m (100 N) and 0.026 m (300 N): the
+    correction is (100 * -6 mm + 300 * -2 mm) / 400 N = -3 mm. A loaded toe not yet felt
+    (0.040 m) and an unloaded one do not count; with no loaded toe felt there is none."""
+    walker.felt_toes["right"] = np.array([0.024, 0.024, np.nan, 0.024])
+    estimate = _stance_estimate([100.0, 300.0, 200.0, 0.0], [0.030, 0.026, 0.040, 0.010])
+    assert walker._odometry_correction(estimate, "right") == pytest.approx(-0.003, abs=1e-12)
+    walker.felt_toes["right"] = np.full(4, np.nan)
+    assert walker._odometry_correction(estimate, "right") is None
 
 
 def test_a_support_toe_that_stops_bearing_is_felt_anew(walker):

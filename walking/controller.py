@@ -105,6 +105,7 @@ class WalkingController:
         self._felt_candidate: NDArray | None = None  # felt toes of the landing foot [m]
         self._felt_imbalance = math.inf  # load difference of the feet at that moment [N]
         self._felt_forces = np.ones(len(TOES))  # the landing toes' loads at that moment [N]
+        self._correction = 0.0  # felt minus odometry height, last support foot's [m]
         # Servo stiffness scale per joint (JOINT_NAMES order), asked of the robot.
         self.servo_scale = np.ones(len(JOINT_NAMES))
         self._frozen = False  # the landing foot is held (force control ended)
@@ -281,23 +282,18 @@ class WalkingController:
             if stance is not None and support != "both" and side != stance:
                 continue  # the swing foot
             self._fill_felt_toes(estimate, side)
+            correction = self._odometry_correction(estimate, side)
+            if correction is not None:
+                self._correction = correction
         # The felt ground: in double support, the landing foot's toes measured against the
         # stance foot's, from the same kinematic snapshot: the stance toes' felt heights
         # correct the odometry's height (its drift cancels), and the landing toes' heights
         # follow with the same correction.
         if support == "both" and landing is not None and stance is not None:
             side = landing.record.side
-            stance_loaded = _loaded_toes(estimate, stance) & np.isfinite(self.felt_toes[stance])
+            correction = self._odometry_correction(estimate, stance)
             land_loaded = _loaded_toes(estimate, side)
-            if stance_loaded.sum() >= 1 and land_loaded.sum() >= 2:
-                f_stance = np.asarray(estimate.feet[stance].forces, dtype=float)
-                odometry = estimate.contacts[stance][:, 2]
-                correction = float(
-                    np.average(
-                        self.felt_toes[stance][stance_loaded] - odometry[stance_loaded],
-                        weights=np.maximum(f_stance[stance_loaded], 1e-6),
-                    )
-                )
+            if correction is not None and land_loaded.sum() >= 2:
                 # Kept where the two loads are closest: the ground's own compliance (and
                 # the toes' model errors) then press both feet in alike.
                 imbalance = abs(estimate.load(side) - estimate.load(stance))
@@ -453,6 +449,23 @@ class WalkingController:
             if height is not None:
                 self.felt[side] = height
 
+    def _odometry_correction(self, estimate: RobotEstimate, side: str) -> float | None:
+        """Felt minus estimated height of a support foot's loaded, felt toes [m].
+
+        Load-weighted; None when none of its loaded toes has been felt. Added to the
+        odometry's heights it gives the felt ground's: its drift cancels.
+        """
+        loaded = _loaded_toes(estimate, side) & np.isfinite(self.felt_toes[side])
+        if not loaded.any():
+            return None
+        forces = np.asarray(estimate.feet[side].forces, dtype=float)
+        return float(
+            np.average(
+                self.felt_toes[side][loaded] - estimate.contacts[side][loaded, 2],
+                weights=np.maximum(forces[loaded], 1e-6),
+            )
+        )
+
     def _felt_height(self, toes: NDArray | None) -> float | None:
         """The felt height of a foot from its felt toes (load-weighted)."""
         if toes is None:
@@ -466,8 +479,8 @@ class WalkingController:
             rec = landing.record
             contacts = estimate.contacts[stance]
             felt = self._felt_height(self._felt_candidate)
-            if felt is None:  # never both feet loaded: the odometry's height
-                z = contacts[:, 2].copy()
+            if felt is None:  # never both feet loaded: the odometry's height, corrected
+                z = contacts[:, 2] + self._correction  # as the last support foot's was
                 loaded = _loaded_toes(estimate, stance)
                 felt = _weighted_height(z, estimate.feet[stance].forces, loaded)
                 self._felt_candidate = np.where(loaded, z, np.nan)
