@@ -74,9 +74,7 @@ def _cmd_stand(args: argparse.Namespace) -> int:
         "balance": not args.no_balance,
         **result.metrics(),
     }
-    written = None if video is None else video.write()
-    if written is not None:
-        out["video"] = str(written)
+    _write_video(video, out)
     if args.json:
         print(json.dumps(json_ready(out)))
     else:
@@ -91,6 +89,13 @@ def _cmd_stand(args: argparse.Namespace) -> int:
         if "video" in out:
             print(f"video: {out['video']}")
     return 0
+
+
+def _write_video(video, out: dict) -> None:
+    """Write a recorded video, if any, and add its path to the command's result ``out``."""
+    written = None if video is None else video.write()
+    if written is not None:
+        out["video"] = str(written)
 
 
 def _video_callback(path: str | None):
@@ -159,9 +164,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         "seed": args.seed,
         **result.metrics(),
     }
-    written = None if video is None else video.write()
-    if written is not None:
-        out["video"] = str(written)
+    _write_video(video, out)
     if args.log:
         Path(args.log).parent.mkdir(parents=True, exist_ok=True)
         np.savez(args.log, **result.log)
