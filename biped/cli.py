@@ -235,7 +235,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--terrain",
         default="flat",
         help="flat, step-up, step-down, stairs, random-steps, slope or soft (built into "
-        "the scene 1.05 m ahead, unknown to the controller)",
+        "the scene 1.175 m ahead, unknown to the controller)",
     )
     p.add_argument(
         "--height",

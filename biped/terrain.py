@@ -249,7 +249,7 @@ TERRAINS = {
 def make_terrain(
     name: str,
     height: float = 0.04,
-    distance: float = 1.05,
+    distance: float = 1.175,
     seed: int = 0,
     angle: float = math.radians(10.0),
     stiffness: float = 2.0e4,

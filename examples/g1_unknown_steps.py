@@ -33,8 +33,8 @@ from walking.landing import LANDING_MODES  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 
-#: The course: a 4 cm step up 1.05 m ahead, and back down 0.8 m further on.
-COURSE = Terrain("up-down", (Block(1.05, 1.85, 0.04),), goal_x=3.0)
+#: The course: a 4 cm step up 1.175 m ahead, and back down 0.8 m further on.
+COURSE = Terrain("up-down", (Block(1.175, 1.975, 0.04),), goal_x=3.0)
 
 
 def plot_landings(result: WalkResult, path: Path) -> Path:
