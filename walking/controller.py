@@ -294,8 +294,8 @@ class WalkingController:
             correction = self._odometry_correction(estimate, stance)
             land_loaded = _loaded_toes(estimate, side)
             if correction is not None and land_loaded.sum() >= 2:
-                # Kept where the two loads are closest: the ground's own compliance (and
-                # the toes' model errors) then press both feet in alike.
+                # Kept where the two loads are closest: what the estimator's ground give
+                # leaves out (and the toes' model errors) then presses both feet in alike.
                 imbalance = abs(estimate.load(side) - estimate.load(stance))
                 if self._felt_candidate is None or imbalance <= self._felt_imbalance:
                     toes = np.where(land_loaded, estimate.contacts[side][:, 2] + correction, np.nan)
