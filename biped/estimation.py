@@ -18,16 +18,15 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
-from biped.errors import BipedError
 from biped.g1 import FOOT_SIDES, TOES, PcfsFootParams
 from biped.kinematics import load_placo_robot, placo_frame, set_placo_state
 from biped.sensing import Snapshot
+from pcfs.errors import check_non_negative
 from pcfs.landing import LowPassFilter
 from pcfs.zmp import CopEstimate, center_of_pressure, combined_zmp, contact_loads
 
@@ -122,11 +121,7 @@ class StateEstimator:
         self.robot = load_placo_robot(foot)
         self._velocity = LowPassFilter(com_velocity_cutoff, dt, np.zeros(3))
         self.slip_tolerance = slip_tolerance
-        if not (math.isfinite(ground_compliance) and ground_compliance >= 0.0):
-            raise BipedError(
-                f"ground_compliance must be finite and >= 0 [m/N], got {ground_compliance!r}"
-            )
-        self.ground_compliance = ground_compliance
+        self.ground_compliance = check_non_negative("ground_compliance [m/N]", ground_compliance)
         self._anchored = self._no_anchors()
         self._last_relative: dict[str, NDArray] | None = None
         self._p_base = np.zeros(3)

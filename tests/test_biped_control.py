@@ -164,7 +164,7 @@ def test_ground_compliance_is_the_ground_give_under_the_toes():
     walk, loads to 300 N, is the default 3.6e-6 m/N), within 25 %. A bad value is named."""
     import mujoco
 
-    from biped.errors import BipedError
+    from pcfs.errors import InvalidParameterError
 
     sim = BipedSim()
     for _ in range(200):
@@ -179,5 +179,5 @@ def test_ground_compliance_is_the_ground_give_under_the_toes():
     assert len(ratios) == 8
     default = StateEstimator(dt=0.001).ground_compliance
     assert default == pytest.approx(float(np.median(ratios)), rel=0.25)
-    with pytest.raises(BipedError, match="-1e-06"):
+    with pytest.raises(InvalidParameterError, match=r"ground_compliance \[m/N\]: -1e-06"):
         StateEstimator(dt=0.001, ground_compliance=-1e-6)
