@@ -276,22 +276,23 @@ class WalkingController:
             self._correct_swing(_OTHER[stance], estimate, T[_OTHER[stance]], landing, lifted)
         # Stance toes that touch down after their foot landed (it rolled onto them) are felt
         # through the foot's toes already felt, from the same snapshot.
+        corrections: dict[str, float | None] = {}  # per support foot, this snapshot [m]
         for side in FOOT_SIDES:
             if landing is not None and side == landing.record.side:
                 continue
             if stance is not None and support != "both" and side != stance:
                 continue  # the swing foot
             self._fill_felt_toes(estimate, side)
-            correction = self._odometry_correction(estimate, side)
-            if correction is not None:
-                self._correction = correction
+            corrections[side] = self._odometry_correction(estimate, side)
+            if corrections[side] is not None:
+                self._correction = corrections[side]
         # The felt ground: in double support, the landing foot's toes measured against the
         # stance foot's, from the same kinematic snapshot: the stance toes' felt heights
         # correct the odometry's height (its drift cancels), and the landing toes' heights
         # follow with the same correction.
         if support == "both" and landing is not None and stance is not None:
             side = landing.record.side
-            correction = self._odometry_correction(estimate, stance)
+            correction = corrections[stance]  # the stance foot is a support foot here
             land_loaded = _loaded_toes(estimate, side)
             if correction is not None and land_loaded.sum() >= 2:
                 # Kept where the two loads are closest: what the estimator's ground give
