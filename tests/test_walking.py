@@ -368,35 +368,3 @@ def test_two_front_toes_keep_the_measured_pitch(walker):
     difference fixes the roll (here none); the pitch stays the measured one."""
     tilt = walker._contact_tilt(np.zeros(4), np.array([True, True, False, False]), pitch=-0.2)
     np.testing.assert_allclose(tilt, [0.0, -0.2], atol=1e-12)
-
-
-def _swing_estimate(load: float, xy):
-    from types import SimpleNamespace
-
-    T = np.eye(4)
-    T[:2, 3] = xy
-    return SimpleNamespace(load=lambda side: load, T_world_feet={"left": T})
-
-
-def test_swing_feedback_integrates_the_placement_error_while_airborne():
-    """A swing foot 15 mm inside its target (the stance hip sags): its target moves out by
-    dt/τ of the error per step, ċ = e/τ (forward Euler), up to the limit; on the ground
-    the correction is held."""
-    from walking import WalkingController
-
-    gait = GaitParams(swing_feedback_time_constant=0.05, swing_feedback_limit=0.04)
-    w = WalkingController(gait=gait)
-    target = np.eye(4)
-    target[:2, 3] = [0.3, 0.12]
-    estimate = _swing_estimate(0.0, [0.3, 0.105])
-    T = target.copy()
-    w._correct_swing("left", estimate, T, None, True)
-    step = w.dt / 0.05 * 0.015
-    np.testing.assert_allclose(w.swing_correction["left"], [0.0, step], atol=1e-15)
-    np.testing.assert_allclose(T[:2, 3], [0.3, 0.12 + step], atol=1e-15)
-    for _ in range(2000):  # the measured foot does not move: the integral saturates
-        w._correct_swing("left", estimate, target.copy(), None, True)
-    np.testing.assert_allclose(w.swing_correction["left"], [0.0, 0.04], atol=1e-12)
-    held = w.swing_correction["left"].copy()
-    w._correct_swing("left", _swing_estimate(100.0, [0.3, 0.0]), target.copy(), None, True)
-    np.testing.assert_allclose(w.swing_correction["left"], held, atol=0.0)

@@ -111,8 +111,6 @@ class WalkingController:
         self._frozen = False  # the landing foot is held (force control ended)
         self._joint_index = {name: i for i, name in enumerate(JOINT_NAMES)}
         self._com_height = 0.0  # CoM height offset following the felt ground [m]
-        # Horizontal correction of each foot's target while it swings (world) [m].
-        self.swing_correction = {side: np.zeros(2) for side in FOOT_SIDES}
         # Toe positions about the sole centre, foot frame (TOES order, x and y) [m].
         toes = params.foot.toe_positions()
         self._toe_xy = np.array([toes[t][:2] for t in TOES]) - params.foot.sole_center()[:2]
@@ -207,7 +205,6 @@ class WalkingController:
         T = {"left": target.T_world_left.copy(), "right": target.T_world_right.copy()}
         if support != "both" and support != self._support:
             self._new_single_support(support, estimate)
-            self.swing_correction[_OTHER[support]] = np.zeros(2)
         if support != "both":
             self._support = support
         stance = self._support
@@ -271,9 +268,6 @@ class WalkingController:
                             tilt[swing] = self.tilt[swing]
             else:
                 z_cmd[swing] = z_ref
-        if stance is not None and (support != "both" or landing is not None):
-            lifted = support != "both" and progress >= self.gait.foot_rise_ratio
-            self._correct_swing(_OTHER[stance], estimate, T[_OTHER[stance]], landing, lifted)
         # Stance toes that touch down after their foot landed (it rolled onto them) are felt
         # through the foot's toes already felt, from the same snapshot.
         corrections: dict[str, float | None] = {}  # per support foot, this snapshot [m]
@@ -322,36 +316,6 @@ class WalkingController:
             if p.enabled:
                 T[side][:3, :3] = T[side][:3, :3] @ _tilt_matrix(tilt[side])
         return T["left"], T["right"]
-
-    def _correct_swing(
-        self,
-        side: str,
-        estimate: RobotEstimate,
-        T_target: NDArray,
-        landing: FootLanding | None,
-        lifted: bool,
-    ) -> None:
-        """Swing foot placement: an integral of the horizontal error while the foot is in the air.
-
-        The stance leg's servos yield under the robot's weight, and a swing foot tracked
-        in joint space lands centimetres from its footstep (inward: the stance hip sags).
-        Once the foot has risen (``lifted``: past the swing's rise) and while it is off the
-        ground, its target moves by ``c``,
-        ``ċ = (p_target − p_measured) / τ``, bounded by ``swing_feedback_limit``; once it
-        touches, ``c`` is held (the foot is not dragged over the ground) until the foot
-        becomes the stance foot.
-        """
-        g = self.gait
-        c = self.swing_correction[side]
-        touched = landing is not None and landing.record.touchdown_time is not None
-        airborne = estimate.load(side) < self.landing_params.touch_force and not touched
-        if g.swing_feedback_time_constant > 0.0 and airborne and lifted:
-            error = T_target[:2, 3] - estimate.T_world_feet[side][:2, 3]
-            c += (self.dt / g.swing_feedback_time_constant) * error
-            norm = float(np.linalg.norm(c))
-            if norm > g.swing_feedback_limit:
-                c *= g.swing_feedback_limit / norm
-        T_target[:2, 3] += c
 
     def _freeze(self, side: str, estimate: RobotEstimate, T_plan: NDArray, x2: float) -> None:
         """End the force control of a landed foot: hold its height and its orientation.

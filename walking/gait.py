@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import placo
 
-from pcfs.errors import InvalidParameterError, check_finite, check_non_negative, check_positive
+from pcfs.errors import InvalidParameterError, check_finite, check_positive
 
 __all__ = ["GaitParams", "WalkCommand"]
 
@@ -35,8 +35,6 @@ class GaitParams:
     step_adjust_gain: float = 2.0  # footstep shift per metre of DCM error [-]
     step_adjust_threshold: float = 0.05  # DCM error that triggers a step adjustment [m]
     step_adjust_interval: float = 0.1  # at most one adjustment per this time [s]
-    swing_feedback_time_constant: float = 0.0  # swing foot placement integral (0: off) [s]
-    swing_feedback_limit: float = 0.04  # largest swing foot placement correction [m]
 
     def __post_init__(self) -> None:
         for name in (
@@ -50,10 +48,8 @@ class GaitParams:
             "max_dx",
             "max_dy",
             "max_dtheta",
-            "swing_feedback_limit",
         ):
             check_positive(name, getattr(self, name))
-        check_non_negative("swing_feedback_time_constant", self.swing_feedback_time_constant)
         for name in ("single_support_timesteps", "planned_timesteps", "steps_ahead"):
             value = getattr(self, name)
             if int(value) != value or value < 1:
