@@ -117,7 +117,7 @@ def test_push_while_walking(direction, start):
 @pytest.mark.slow
 def test_walks_thirty_seconds():
     """30 s on flat ground. The felt ground stays at the floor's height: worst felt toe
-    within 2 mm of MuJoCo's contacts (measured 0.7 mm; with the ground's give under the
+    within 2 mm of MuJoCo's contacts (measured 1.0 mm; with the ground's give under the
     toes left out of the estimate the felt toes crept up to 16.8 mm)."""
     result = run_walk(WalkCommand(0.2), duration=30.0)
     assert not result.fell and result.distance_m > 5.0
@@ -202,8 +202,8 @@ def test_weight_share_reference():
 def test_crosses_an_unknown_step_up_where_the_flat_walker_falls():
     """Issue 6: +4 cm step 1.175 m ahead, unknown to the planner. With the PI landing the G1
     crosses it; the flat-ground walker (off) trips on it and falls. Measured at this edge
-    phase: worst felt toe 7.3 mm (the issue's 5 mm is not met here: the first landing on
-    the top after two feet straddled the edge reads the top 2.4 mm low, README), peak
+    phase: worst felt toe 7.3 mm (the issue's 5 mm is not met here: a toe of the foot
+    that straddles the edge, README), peak
     impact 832 N against off's 1032 N (the issue's ratio of one half is not met either;
     README). The bounds guard those figures."""
     from biped.episodes import run_course
