@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 from biped.g1 import FOOT_SIDES, TOES, PcfsFootParams
 from biped.kinematics import load_placo_robot, placo_frame, set_placo_state
 from biped.sensing import Snapshot
-from pcfs.errors import check_non_negative
+from pcfs.errors import InvalidParameterError, check_non_negative, check_positive
 from pcfs.landing import LowPassFilter
 from pcfs.zmp import CopEstimate, center_of_pressure, combined_zmp, contact_loads
 
@@ -115,13 +115,19 @@ class StateEstimator:
         ground_compliance: float = 3.6e-6,
     ) -> None:
         self.foot = foot
-        self.dt = dt
-        self.min_load = min_load
-        self.toe_load_on, self.toe_load_off = toe_load_on, toe_load_off
-        self.robot = load_placo_robot(foot)
-        self._velocity = LowPassFilter(com_velocity_cutoff, dt, np.zeros(3))
-        self.slip_tolerance = slip_tolerance
+        self.dt = check_positive("estimator dt [s]", dt)
+        self.min_load = check_non_negative("min_load [N]", min_load)
+        self.toe_load_off = check_non_negative("toe_load_off [N]", toe_load_off)
+        self.toe_load_on = check_positive("toe_load_on [N]", toe_load_on)
+        if self.toe_load_on < self.toe_load_off:
+            raise InvalidParameterError(
+                "toe_load_on [N]", toe_load_on, f">= toe_load_off ({toe_load_off!r} N)"
+            )
+        self.slip_tolerance = check_positive("slip_tolerance [m]", slip_tolerance)
         self.ground_compliance = check_non_negative("ground_compliance [m/N]", ground_compliance)
+        cutoff = check_positive("com_velocity_cutoff [rad/s]", com_velocity_cutoff)
+        self.robot = load_placo_robot(foot)
+        self._velocity = LowPassFilter(cutoff, dt, np.zeros(3))
         self._anchored = self._no_anchors()
         self._last_relative: dict[str, NDArray] | None = None
         self._p_base = np.zeros(3)

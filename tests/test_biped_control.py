@@ -158,6 +158,26 @@ def test_odometry_leaves_out_a_slipping_toe():
     assert _robust_mean(steps, weights, 1e-3)[0] == pytest.approx(expected, abs=1e-15)
 
 
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"dt": 0.0}, r"estimator dt \[s\]: 0\.0 \(must be > 0\)"),
+        ({"slip_tolerance": -1e-3}, r"slip_tolerance \[m\]: -0\.001"),
+        ({"slip_tolerance": float("nan")}, r"slip_tolerance \[m\]: nan"),
+        ({"min_load": -5.0}, r"min_load \[N\]: -5\.0"),
+        ({"com_velocity_cutoff": 0.0}, r"com_velocity_cutoff \[rad/s\]: 0\.0"),
+        ({"toe_load_on": 4.0, "toe_load_off": 6.0}, r"toe_load_on \[N\]: 4\.0 \(must be >= "),
+    ],
+)
+def test_estimator_rejects_bad_parameters_by_name(kwargs, message):
+    """Every estimator parameter is checked, before the robot model is loaded; the error
+    names the parameter, its unit and the bad value."""
+    from pcfs.errors import InvalidParameterError
+
+    with pytest.raises(InvalidParameterError, match=message):
+        StateEstimator(**kwargs)
+
+
 def test_ground_compliance_is_the_ground_give_under_the_toes():
     """The estimator's default ground compliance against MuJoCo's: each standing toe's
     penetration over its normal force (4.0 to 4.5e-6 m/N at 38 to 44 N; its median over a
