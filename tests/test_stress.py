@@ -469,3 +469,23 @@ def test_choices_match_the_walking_stack():
     from walking.landing import LANDING_MODES
 
     assert set(LANDINGS) == set(LANDING_MODES) and set(FEET) == set(MODEL_FEET)
+
+
+def test_fall_mode_classification():
+    """benchmarks/bench_fall_modes.py: a tilt is lateral when the roll is the larger, else
+    forward for a positive pitch (nose down); toes touching read ``x`` (TOES order), and
+    a foot on one side or one end of its toes counts as on an edge, four toes do not."""
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_fall_modes.py"
+    spec = importlib.util.spec_from_file_location("bench_fall_modes", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    assert bench.direction(8.0, 2.0) == "lateral"
+    assert bench.direction(-8.0, 7.9) == "lateral"
+    assert bench.direction(1.0, 8.2) == "forward"
+    assert bench.direction(-4.0, -8.1) == "backward"
+    assert bench.pattern([0.0, math.nan, 0.04, math.nan]) == "x.x."
+    assert bench.pattern([0.0] * 4) == "xxxx"
+    assert {"x.x.", "..xx", "...x"} <= bench.EDGE_PATTERNS
+    assert "xxxx" not in bench.EDGE_PATTERNS and "x.xx" not in bench.EDGE_PATTERNS

@@ -1,0 +1,171 @@
+"""How the G1 falls on random step fields: which way, on what support, during which landing.
+
+Walks ``--episodes`` seeds of a terrain (default: the 4 cm random step field of the
+stress campaign) and, for each episode that falls, records the instant the pelvis last
+tilted beyond ``--tilt-deg`` before the fall (the excursion it did not recover from):
+
+* the direction: ``lateral`` (roll larger than pitch), ``forward`` or ``backward``;
+* the support at that instant, from MuJoCo's contacts: the load of each foot and which of
+  its toes touch (``fl fr rl rr``; ``x`` touching, ``.`` not);
+* the landing in progress: its side, how long the plan's clock waited for it [s], and
+  whether it had touched down before the tilt.
+
+It prints one line per fallen episode and a summary (how many falls of each direction,
+how many with a wait for a late landing in progress, how many on a foot bearing on one
+side or one end of its toes only).
+
+    python benchmarks/bench_fall_modes.py [--terrain random-steps] [--height 0.04]
+        [--episodes 20] [--seed0 0] [--landing pi] [--tilt-deg 8] [--workers 2] [--json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+
+import numpy as np
+
+#: Toe patterns (``TOES`` order fl, fr, rl, rr) of a foot bearing on one side or one end.
+EDGE_PATTERNS = {"x.x.", ".x.x", "xx..", "..xx", "x...", ".x..", "..x.", "...x"}
+
+
+def direction(roll_deg: float, pitch_deg: float) -> str:
+    """``lateral`` when the roll is the larger tilt, else ``forward`` / ``backward``."""
+    if abs(roll_deg) >= abs(pitch_deg):
+        return "lateral"
+    return "forward" if pitch_deg > 0.0 else "backward"
+
+
+def pattern(heights) -> str:
+    """``x`` for each toe touching (finite contact height), ``.`` for one in the air."""
+    return "".join("x" if np.isfinite(h) else "." for h in heights)
+
+
+def episode(args: tuple) -> dict:
+    terrain_name, height, seed, landing, tilt_deg, duration = args
+    from biped.episodes import run_walk
+    from biped.terrain import make_terrain
+
+    first: dict = {}  # the last excursion beyond tilt_deg so far (the one that fell)
+    above = [False]
+
+    def watch(sim) -> None:
+        data, model = sim.data, sim.model
+        R = data.xmat[model.body("pelvis").id].reshape(3, 3)
+        pitch = math.degrees(math.atan2(-R[2, 0], R[2, 2]))
+        roll = math.degrees(math.atan2(R[2, 1], R[2, 2]))
+        tilted = max(abs(roll), abs(pitch)) > tilt_deg
+        if tilted and not above[0]:
+            contacts = sim.truth.contacts(data)
+            loads, toes = contacts.feet(), contacts.toe_heights()
+            first.update(
+                time_s=float(data.time),
+                roll_deg=roll,
+                pitch_deg=pitch,
+                load_N={side: float(loads[side][0]) for side in loads},
+                toes={side: pattern(toes[side]) for side in toes},
+            )
+        above[0] = tilted
+
+    terrain = make_terrain(terrain_name, height=height, seed=seed)
+    result = run_walk(
+        terrain=terrain, duration=duration, landing=landing, seed=seed, frame_callback=watch
+    )
+    row = {
+        "seed": seed,
+        "crossed": result.crossed,
+        "fell": result.fell,
+        "fall_time_s": result.fall_time_s,
+        "distance_m": result.distance_m,
+    }
+    if result.fell and first:
+        t = first["time_s"]
+        started = [r for r in result.landing_log if r["start_time_s"] <= t]
+        current = started[-1] if started else None
+        touched = current is not None and current["touchdown_time_s"] is not None
+        bearing = [side for side, load in first["load_N"].items() if load > 50.0]
+        row.update(
+            tilt=first,
+            direction=direction(first["roll_deg"], first["pitch_deg"]),
+            landing_side=None if current is None else current["side"],
+            landing_waited_s=None if current is None else current["waited_s"],
+            landing_touched_before_tilt=touched and current["touchdown_time_s"] <= t,
+            on_edge=any(first["toes"][side] in EDGE_PATTERNS for side in bearing),
+        )
+    return row
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--terrain", default="random-steps")
+    parser.add_argument("--height", type=float, default=0.04)
+    parser.add_argument("--episodes", type=int, default=20)
+    parser.add_argument("--seed0", type=int, default=0)
+    parser.add_argument("--landing", default="pi")
+    parser.add_argument("--tilt-deg", type=float, default=8.0)
+    parser.add_argument("--duration", type=float, default=60.0)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args()
+    for name in ("episodes", "workers"):
+        if getattr(args, name) < 1:
+            parser.error(f"--{name} must be >= 1, got {getattr(args, name)}")
+    if not args.tilt_deg > 0.0 or not args.duration > 0.0:
+        parser.error(f"--tilt-deg and --duration must be > 0, got {args.tilt_deg}, {args.duration}")
+    tasks = [
+        (args.terrain, args.height, seed, args.landing, args.tilt_deg, args.duration)
+        for seed in range(args.seed0, args.seed0 + args.episodes)
+    ]
+    start = time.perf_counter()
+    rows = []
+    with ProcessPoolExecutor(args.workers) as pool:
+        futures = [pool.submit(episode, task) for task in tasks]
+        for done, future in enumerate(as_completed(futures), 1):
+            rows.append(future.result())
+            print(f"\r{done}/{len(tasks)} episodes", end="", file=sys.stderr, flush=True)
+    print(file=sys.stderr)
+    rows.sort(key=lambda r: r["seed"])
+    falls = [r for r in rows if r["fell"] and "direction" in r]
+    waits = [r for r in falls if (r["landing_waited_s"] or 0.0) > 0.05]
+    summary = {
+        "terrain": args.terrain,
+        "height_m": args.height,
+        "landing": args.landing,
+        "episodes": len(rows),
+        "crossed": sum(r["crossed"] for r in rows),
+        "falls": len(falls),
+        "falls_without_tilt": sum(r["fell"] and "direction" not in r for r in rows),
+        "lateral": sum(r["direction"] == "lateral" for r in falls),
+        "forward": sum(r["direction"] == "forward" for r in falls),
+        "backward": sum(r["direction"] == "backward" for r in falls),
+        "during_a_wait": len(waits),
+        "on_an_edge_of_the_toes": sum(r["on_edge"] for r in falls),
+        "wall_time_s": time.perf_counter() - start,
+    }
+    if args.json:
+        print(json.dumps({"summary": summary, "episodes": rows}))
+        return
+    print("seed  tilt t [s]  direction  roll/pitch [deg]  toes L / R   landing  waited [s]")
+    for r in falls:
+        tilt = r["tilt"]
+        print(
+            f"{r['seed']:4d}  {tilt['time_s']:9.2f}  {r['direction']:9s}  "
+            f"{tilt['roll_deg']:5.1f} / {tilt['pitch_deg']:5.1f}    "
+            f"{tilt['toes']['left']} / {tilt['toes']['right']}  "
+            f"{r['landing_side'] or '-':7s}  {r['landing_waited_s'] or 0.0:.3f}"
+        )
+    s = summary
+    print(
+        f"{s['crossed']}/{s['episodes']} crossed; {s['falls']} falls: {s['lateral']} lateral, "
+        f"{s['forward']} forward, {s['backward']} backward; {s['during_a_wait']} during a wait "
+        f"of over 0.05 s; {s['on_an_edge_of_the_toes']} on a foot bearing on an edge of its "
+        f"toes; wall time {s['wall_time_s']:.0f} s"
+    )
+
+
+if __name__ == "__main__":
+    main()
