@@ -8,7 +8,9 @@ tilted beyond ``--tilt-deg`` before the fall (the excursion it did not recover f
 * the support at that instant, from MuJoCo's contacts: the load of each foot and which of
   its toes touch (``fl fr rl rr``; ``x`` touching, ``.`` not);
 * the landing in progress: its side, how long the plan's clock waited for it [s], and
-  whether it had touched down before the tilt.
+  whether it had touched down before the tilt;
+* the worst felt-ground error (felt toe against its true contact) of the landings in the
+  2 s before the tilt [m].
 
 It prints one line per fallen episode and a summary (how many falls of each direction,
 how many with a wait for a late landing in progress, how many on a foot bearing on one
@@ -88,6 +90,11 @@ def episode(args: tuple) -> dict:
         current = started[-1] if started else None
         touched = current is not None and current["touchdown_time_s"] is not None
         bearing = [side for side, load in first["load_N"].items() if load > 50.0]
+        recent = [
+            r["height_error_m"]
+            for r in started
+            if r["start_time_s"] >= t - 2.0 and r["height_error_m"] is not None
+        ]
         row.update(
             tilt=first,
             direction=direction(first["roll_deg"], first["pitch_deg"]),
@@ -95,6 +102,7 @@ def episode(args: tuple) -> dict:
             landing_waited_s=None if current is None else current["waited_s"],
             landing_touched_before_tilt=touched and current["touchdown_time_s"] <= t,
             on_edge=any(first["toes"][side] in EDGE_PATTERNS for side in bearing),
+            felt_error_before_m=max(recent) if recent else None,
         )
     return row
 
@@ -144,26 +152,36 @@ def main() -> None:
         "backward": sum(r["direction"] == "backward" for r in falls),
         "during_a_wait": len(waits),
         "on_an_edge_of_the_toes": sum(r["on_edge"] for r in falls),
+        "felt_off_by_over_5mm_before": sum(
+            (r["felt_error_before_m"] or 0.0) > 0.005 for r in falls
+        ),
         "wall_time_s": time.perf_counter() - start,
     }
     if args.json:
         print(json.dumps({"summary": summary, "episodes": rows}))
         return
-    print("seed  tilt t [s]  direction  roll/pitch [deg]  toes L / R   landing  waited [s]")
+    print(
+        "seed  tilt t [s]  direction  roll/pitch [deg]  toes L / R   landing  waited [s]"
+        "  felt err [mm]"
+    )
     for r in falls:
         tilt = r["tilt"]
+        felt = r["felt_error_before_m"]
+        felt_mm = "-" if felt is None else f"{1e3 * felt:.1f}"
         print(
             f"{r['seed']:4d}  {tilt['time_s']:9.2f}  {r['direction']:9s}  "
             f"{tilt['roll_deg']:5.1f} / {tilt['pitch_deg']:5.1f}    "
             f"{tilt['toes']['left']} / {tilt['toes']['right']}  "
-            f"{r['landing_side'] or '-':7s}  {r['landing_waited_s'] or 0.0:.3f}"
+            f"{r['landing_side'] or '-':7s}  {r['landing_waited_s'] or 0.0:.3f}      "
+            f"{felt_mm}"
         )
     s = summary
     print(
         f"{s['crossed']}/{s['episodes']} crossed; {s['falls']} falls: {s['lateral']} lateral, "
         f"{s['forward']} forward, {s['backward']} backward; {s['during_a_wait']} during a wait "
         f"of over 0.05 s; {s['on_an_edge_of_the_toes']} on a foot bearing on an edge of its "
-        f"toes; wall time {s['wall_time_s']:.0f} s"
+        f"toes; {s['felt_off_by_over_5mm_before']} with the felt ground off by over 5 mm in the "
+        f"2 s before; wall time {s['wall_time_s']:.0f} s"
     )
 
 
