@@ -1,0 +1,134 @@
+"""Would perfect feeling of the ground cross the random fields? A counterfactual.
+
+Walks the campaign's random step field twice per seed with the ``pi`` landing: as it is,
+and with every felt height of the walking controller (each toe's felt ground, each foot's
+felt height, the landing foot's felt candidate) overwritten after every control step by
+the true ground under that toe (the terrain's height at the toe's x, from MuJoCo). The
+plan then predicts every landing from the truth, and the stance correction aligns the
+odometry to it. If the crossing rate does not rise, the felt-height errors are not what
+loses the fields.
+
+This reaches into the controller's attributes on purpose (it is a diagnostic, not a
+feature: the walker never sees the terrain).
+
+    python benchmarks/bench_felt_oracle.py [--height 0.04] [--episodes 20] [--seed0 0]
+        [--workers 2] [--json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+
+import numpy as np
+
+
+def episode(args: tuple) -> dict:
+    height, seed, oracle = args
+    import walking.controller as controller_module
+    from biped.episodes import run_walk
+    from biped.g1 import FOOT_SIDES, TOES
+    from biped.terrain import make_terrain
+
+    terrain = make_terrain("random-steps", height=height, seed=seed)
+    held: dict = {}
+    step = controller_module.WalkingController.step
+
+    def keep(self, snapshot, estimate, advance=True):
+        held["walker"] = self
+        return step(self, snapshot, estimate, advance)
+
+    def true_toes(sim, side: str) -> np.ndarray:
+        data, model = sim.data, sim.model
+        return np.array(
+            [
+                terrain.height_at(float(data.site_xpos[model.site(f"{side}_toe_{t}").id][0]))
+                for t in TOES
+            ]
+        )
+
+    def overwrite(sim) -> None:
+        walker = held.get("walker")
+        if walker is None:
+            return
+        for side in FOOT_SIDES:
+            felt = walker.felt_toes[side]
+            known = np.isfinite(felt)
+            if known.any():
+                felt[known] = true_toes(sim, side)[known]
+                walker.felt[side] = float(np.mean(felt[known]))
+        candidate = walker._felt_candidate
+        if candidate is not None and walker._landing is not None:
+            known = np.isfinite(candidate)
+            candidate[known] = true_toes(sim, walker._landing.record.side)[known]
+
+    controller_module.WalkingController.step = keep
+    try:
+        result = run_walk(
+            terrain=terrain,
+            duration=60.0,
+            landing="pi",
+            seed=seed,
+            frame_callback=overwrite if oracle else None,
+        )
+    finally:
+        controller_module.WalkingController.step = step
+    return {
+        "seed": seed,
+        "oracle": oracle,
+        "crossed": result.crossed,
+        "distance_m": result.distance_m,
+        "max_landing_height_error_m": result.max_landing_height_error_m,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--height", type=float, default=0.04)
+    parser.add_argument("--episodes", type=int, default=20)
+    parser.add_argument("--seed0", type=int, default=0)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args()
+    for name in ("episodes", "workers"):
+        if getattr(args, name) < 1:
+            parser.error(f"--{name} must be >= 1, got {getattr(args, name)}")
+    if not args.height > 0.0:
+        parser.error(f"--height must be > 0, got {args.height}")
+    tasks = [
+        (args.height, seed, oracle)
+        for oracle in (False, True)
+        for seed in range(args.seed0, args.seed0 + args.episodes)
+    ]
+    start = time.perf_counter()
+    rows = []
+    with ProcessPoolExecutor(args.workers) as pool:
+        futures = [pool.submit(episode, task) for task in tasks]
+        for done, future in enumerate(as_completed(futures), 1):
+            rows.append(future.result())
+            print(f"\r{done}/{len(tasks)} episodes", end="", file=sys.stderr, flush=True)
+    print(file=sys.stderr)
+    rows.sort(key=lambda r: (r["oracle"], r["seed"]))
+    summary = {"height_m": args.height, "episodes": args.episodes}
+    for oracle, key in ((False, "felt"), (True, "oracle")):
+        group = [r for r in rows if r["oracle"] == oracle]
+        summary[f"crossed_{key}"] = sum(r["crossed"] for r in group)
+        summary[f"mean_distance_{key}_m"] = float(np.mean([r["distance_m"] for r in group]))
+    summary["wall_time_s"] = time.perf_counter() - start
+    if args.json:
+        print(json.dumps({"summary": summary, "episodes": rows}))
+        return
+    s = summary
+    print(
+        f"H = {s['height_m']} m, {s['episodes']} seeds: felt ground crosses "
+        f"{s['crossed_felt']} (mean distance {s['mean_distance_felt_m']:.2f} m), the true "
+        f"ground {s['crossed_oracle']} ({s['mean_distance_oracle_m']:.2f} m); "
+        f"wall time {s['wall_time_s']:.0f} s"
+    )
+
+
+if __name__ == "__main__":
+    main()
