@@ -22,14 +22,12 @@ side or one end of its toes only).
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
-import sys
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
+from _pool import check_counts, field_parser, run_tasks
 
 #: Toe patterns (``TOES`` order fl, fr, rl, rr) of a foot bearing on one side or one end.
 EDGE_PATTERNS = {"x.x.", ".x.x", "xx..", "..xx", "x...", ".x..", "..x.", "...x"}
@@ -108,20 +106,13 @@ def episode(args: tuple) -> dict:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = field_parser(__doc__)
     parser.add_argument("--terrain", default="random-steps")
-    parser.add_argument("--height", type=float, default=0.04)
-    parser.add_argument("--episodes", type=int, default=20)
-    parser.add_argument("--seed0", type=int, default=0)
     parser.add_argument("--landing", default="pi")
     parser.add_argument("--tilt-deg", type=float, default=8.0)
     parser.add_argument("--duration", type=float, default=60.0)
-    parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
-    for name in ("episodes", "workers"):
-        if getattr(args, name) < 1:
-            parser.error(f"--{name} must be >= 1, got {getattr(args, name)}")
+    check_counts(parser, args, "episodes", "workers")
     if not args.tilt_deg > 0.0 or not args.duration > 0.0:
         parser.error(f"--tilt-deg and --duration must be > 0, got {args.tilt_deg}, {args.duration}")
     tasks = [
@@ -129,13 +120,7 @@ def main() -> None:
         for seed in range(args.seed0, args.seed0 + args.episodes)
     ]
     start = time.perf_counter()
-    rows = []
-    with ProcessPoolExecutor(args.workers) as pool:
-        futures = [pool.submit(episode, task) for task in tasks]
-        for done, future in enumerate(as_completed(futures), 1):
-            rows.append(future.result())
-            print(f"\r{done}/{len(tasks)} episodes", end="", file=sys.stderr, flush=True)
-    print(file=sys.stderr)
+    rows = run_tasks(episode, tasks, args.workers)
     rows.sort(key=lambda r: r["seed"])
     falls = [r for r in rows if r["fell"] and "direction" in r]
     waits = [r for r in falls if (r["landing_waited_s"] or 0.0) > 0.05]

@@ -17,13 +17,11 @@ feature: the walker never sees the terrain).
 
 from __future__ import annotations
 
-import argparse
 import json
-import sys
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
+from _pool import check_counts, field_parser, run_tasks
 
 
 def episode(args: tuple) -> dict:
@@ -86,16 +84,9 @@ def episode(args: tuple) -> dict:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--height", type=float, default=0.04)
-    parser.add_argument("--episodes", type=int, default=20)
-    parser.add_argument("--seed0", type=int, default=0)
-    parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--json", action="store_true")
+    parser = field_parser(__doc__)
     args = parser.parse_args()
-    for name in ("episodes", "workers"):
-        if getattr(args, name) < 1:
-            parser.error(f"--{name} must be >= 1, got {getattr(args, name)}")
+    check_counts(parser, args, "episodes", "workers")
     if not args.height > 0.0:
         parser.error(f"--height must be > 0, got {args.height}")
     tasks = [
@@ -104,13 +95,7 @@ def main() -> None:
         for seed in range(args.seed0, args.seed0 + args.episodes)
     ]
     start = time.perf_counter()
-    rows = []
-    with ProcessPoolExecutor(args.workers) as pool:
-        futures = [pool.submit(episode, task) for task in tasks]
-        for done, future in enumerate(as_completed(futures), 1):
-            rows.append(future.result())
-            print(f"\r{done}/{len(tasks)} episodes", end="", file=sys.stderr, flush=True)
-    print(file=sys.stderr)
+    rows = run_tasks(episode, tasks, args.workers)
     rows.sort(key=lambda r: (r["oracle"], r["seed"]))
     summary = {"height_m": args.height, "episodes": args.episodes}
     for oracle, key in ((False, "felt"), (True, "oracle")):

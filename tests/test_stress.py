@@ -471,13 +471,15 @@ def test_choices_match_the_walking_stack():
     assert set(LANDINGS) == set(LANDING_MODES) and set(FEET) == set(MODEL_FEET)
 
 
-def test_fall_mode_classification():
+def test_fall_mode_classification(monkeypatch):
     """benchmarks/bench_fall_modes.py: a tilt is lateral when the roll is the larger, else
     forward for a positive pitch (nose down); toes touching read ``x`` (TOES order), and
     a foot on one side or one end of its toes counts as on an edge, four toes do not."""
     import importlib.util
 
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_fall_modes.py"
+    folder = Path(__file__).resolve().parents[1] / "benchmarks"
+    monkeypatch.syspath_prepend(str(folder))  # the scripts import their _pool helper
+    path = folder / "bench_fall_modes.py"
     spec = importlib.util.spec_from_file_location("bench_fall_modes", path)
     bench = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(bench)
@@ -489,3 +491,19 @@ def test_fall_mode_classification():
     assert bench.pattern([0.0] * 4) == "xxxx"
     assert {"x.x.", "..xx", "...x"} <= bench.EDGE_PATTERNS
     assert "xxxx" not in bench.EDGE_PATTERNS and "x.xx" not in bench.EDGE_PATTERNS
+
+
+def test_benchmark_counts_exit_with_code_2(monkeypatch, capsys):
+    """The benchmarks' shared count check: a count below 1 is a usage error (exit code 2,
+    the option and its value named), 1 passes."""
+    import argparse
+
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    from _pool import check_counts
+
+    parser = argparse.ArgumentParser(prog="bench")
+    check_counts(parser, argparse.Namespace(episodes=1, workers=2), "episodes", "workers")
+    with pytest.raises(SystemExit) as exit_info:
+        check_counts(parser, argparse.Namespace(episodes=0, workers=2), "episodes", "workers")
+    assert exit_info.value.code == 2
+    assert "--episodes must be >= 1, got 0" in capsys.readouterr().err
