@@ -471,18 +471,18 @@ def test_choices_match_the_walking_stack():
     assert set(LANDINGS) == set(LANDING_MODES) and set(FEET) == set(MODEL_FEET)
 
 
-def test_fall_mode_classification(monkeypatch):
+@pytest.fixture
+def benchmarks_on_path(monkeypatch):
+    """The benchmark scripts' folder on ``sys.path``, as when they run (they import _pool)."""
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[1] / "benchmarks"))
+
+
+def test_fall_mode_classification(benchmarks_on_path):
     """benchmarks/bench_fall_modes.py: a tilt is lateral when the roll is the larger, else
     forward for a positive pitch (nose down); toes touching read ``x`` (TOES order), and
     a foot on one side or one end of its toes counts as on an edge, four toes do not."""
-    import importlib.util
+    import bench_fall_modes as bench
 
-    folder = Path(__file__).resolve().parents[1] / "benchmarks"
-    monkeypatch.syspath_prepend(str(folder))  # the scripts import their _pool helper
-    path = folder / "bench_fall_modes.py"
-    spec = importlib.util.spec_from_file_location("bench_fall_modes", path)
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
     assert bench.direction(8.0, 2.0) == "lateral"
     assert bench.direction(-8.0, 7.9) == "lateral"
     assert bench.direction(1.0, 8.2) == "forward"
@@ -493,12 +493,11 @@ def test_fall_mode_classification(monkeypatch):
     assert "xxxx" not in bench.EDGE_PATTERNS and "x.xx" not in bench.EDGE_PATTERNS
 
 
-def test_benchmark_counts_exit_with_code_2(monkeypatch, capsys):
+def test_benchmark_counts_exit_with_code_2(benchmarks_on_path, capsys):
     """The benchmarks' shared count check: a count below 1 is a usage error (exit code 2,
     the option and its value named), 1 passes."""
     import argparse
 
-    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[1] / "benchmarks"))
     from _pool import check_counts
 
     parser = argparse.ArgumentParser(prog="bench")
