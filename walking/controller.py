@@ -92,6 +92,8 @@ class WalkingController:
         self.landings: list[LandingRecord] = []
         self._landing: FootLanding | None = None
         self._support: str | None = None
+        # The current support ("both" or a side) and the τ it started at [s].
+        self._part: tuple[str, float] | None = None
         self._touchdown_tau = math.inf  # planned touchdown of the current landing, τ [s]
         self._ground0 = 0.0  # start ground height (mean contact height) [m]
         self._frame_above_ground = 0.0  # foot frame over its contacts, standing [m]
@@ -120,6 +122,7 @@ class WalkingController:
         """Start walking from the current (standing) state; returns the joint targets."""
         self.ik.reset(estimate.p_world_base, estimate.quat_world_base, snapshot.joints())
         self.tau = snapshot.time
+        self._part = None
         self.planner.start(
             command, estimate.T_world_feet["left"], estimate.T_world_feet["right"], self.tau
         )
@@ -199,7 +202,6 @@ class WalkingController:
     ) -> tuple[NDArray, NDArray]:
         """The landing phase: feet targets with their heights, the CoM height offset."""
         p = self.landing_params
-        traj = self.planner.trajectory
         tau = self.tau
         support = target.support
         T = {"left": target.T_world_left.copy(), "right": target.T_world_right.copy()}
@@ -211,8 +213,7 @@ class WalkingController:
         # Progress through the current support: the swing in single support; in double
         # support, the planned share of the weight on the landing foot, from 0 at its start
         # to 1 when the other foot lifts (smoothly).
-        t0, t1 = traj.get_part_t_start(tau), traj.get_part_t_end(tau)
-        progress = (tau - t0) / max(t1 - t0, 1e-9)
+        progress, t1 = self._progress(support)
         share = _smoothstep(progress) if support == "both" else 0.0
         if stance is not None and support != "both":
             swing = _OTHER[stance]
@@ -316,6 +317,21 @@ class WalkingController:
             if p.enabled:
                 T[side][:3, :3] = T[side][:3, :3] @ _tilt_matrix(tilt[side])
         return T["left"], T["right"]
+
+    def _progress(self, support: str) -> tuple[float, float]:
+        """Progress through the current support [-] and the τ at which it ends [s].
+
+        ``(τ - t_start) / (t_end - t_start)`` from the τ at which the support began: a
+        replan (a step adjustment mid-swing) starts a new placo part at the τ of the
+        replan, but the swing goes on from where it lifted off. Measured from the new part
+        instead, the progress fell back to 0, and with it the swing foot's height and
+        tilt references jumped back to the lift-off's for one part.
+        """
+        traj = self.planner.trajectory
+        if self._part is None or self._part[0] != support:
+            self._part = (support, float(traj.get_part_t_start(self.tau)))
+        t0, t1 = self._part[1], float(traj.get_part_t_end(self.tau))
+        return (self.tau - t0) / max(t1 - t0, 1e-9), t1
 
     def _freeze(self, side: str, estimate: RobotEstimate, T_plan: NDArray, x2: float) -> None:
         """End the force control of a landed foot: hold its height and its orientation.

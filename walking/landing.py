@@ -23,7 +23,11 @@ keeps lowering the foot, down to ``reach_limit``. The plan's clock waits at the 
 touchdown until the foot has found the ground (``F`` above its reference less
 ``converge_tolerance`` for ``converge_time``), at most ``max_wait``: weight transfer and
 the next step wait for the landing. Then (once the foot has also conformed, below) its
-height is frozen and the plan moves the weight onto it by position.
+height is frozen and the plan moves the weight onto it by position. The force has
+*converged* (the landing's convergence time, a figure of the walk) once
+``|F - F_r| < converge_tolerance`` for ``converge_time`` on a reference of at least
+``contact_force``; over the double support ``F_r`` climbs at the weight's rate, and the
+force rarely settles within the tolerance before the foot's height is frozen.
 
 What the foot felt is the terrain estimate, toe by toe (the controller's ``felt_toes``):
 in double support the landing toes are measured against the stance toes' felt heights in
@@ -261,7 +265,10 @@ class FootLanding:
         if rec.touchdown_time is None and f >= p.touch_force:
             rec.touchdown_time = t
         if rec.touchdown_time is not None:
-            if past_touchdown and not self.converged:
+            # Only on a reference that has reached the contact force: on the first steps of
+            # its ramp from zero a foot that bounced back into the air (F = 0) is within the
+            # tolerance too.
+            if past_touchdown and not self.converged and f_ref >= p.contact_force:
                 close = abs(f - f_ref) < p.converge_tolerance
                 self._within = self._within + self.period if close else 0.0
                 if self._within >= p.converge_time - 1e-12:
