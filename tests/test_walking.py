@@ -249,6 +249,59 @@ def test_a_replan_mid_swing_keeps_the_swing_progress():
     assert progress > 0.6
 
 
+def test_a_waiting_landing_is_past_its_touchdown_and_reaches_down():
+    """The plan's clock waits for a landing at the last tau of a single support (its next
+    step would enter the double support). There the landing is past its planned
+    touchdown, so F_r ramps to search_force and the foot reaches down while the clock
+    waits (the issue's late touchdown); one period earlier it is not. Checked at every
+    single support of the first 3 s of a plan: that tau is the part's end, or (placo's
+    part times carry rounding, e.g. 2.0399999 for 2.04) one period short of it, where the
+    old rule (tau + T/2 >= the part's end) left the waiting foot following x2r in the air."""
+    from walking import WalkCommand, WalkingController
+
+    walker = WalkingController()
+    T_left, T_right = np.eye(4), np.eye(4)
+    T_left[1, 3], T_right[1, 3] = 0.5 * walker.gait.feet_spacing, -0.5 * walker.gait.feet_spacing
+    walker.planner.start(WalkCommand(vx=0.2), T_left, T_right, 0.0)
+    traj, dt = walker.planner.trajectory, walker.dt
+    ends = [
+        k
+        for k in range(round(3.0 / dt))
+        if not traj.support_is_both(k * dt) and traj.support_is_both((k + 1) * dt)
+    ]
+    assert len(ends) >= 4
+    short = [k for k in ends if k * dt + 0.5 * dt < traj.get_part_t_end(k * dt)]
+    assert short  # the case the old rule missed is among them
+    for k in ends:
+        side = str(traj.support_side(k * dt))
+        walker.tau = k * dt
+        assert walker._past_touchdown(side)
+        walker.tau = (k - 1) * dt
+        assert not walker._past_touchdown(side)
+    # The clock holds at that tau for a landing that has not found the ground.
+    k = short[0]
+    side = str(traj.support_side(k * dt))
+    record = LandingRecord(
+        side="right" if side == "left" else "left",
+        start_time=0.0,
+        planned_touchdown_time=(k + 1) * dt,
+        predicted_height=0.0,
+    )
+    walker._landing = FootLanding(LandingParams(), dt, record)
+    walker.tau = (k - 1) * dt
+    for _ in range(4):
+        walker._advance_clock()
+    assert walker.tau == pytest.approx(k * dt) and record.waited == pytest.approx(3 * dt)
+    # F = 0 against the ramp to search_force: x2 = -K_P F_r - K_I T sum(F_r).
+    p = LandingParams()
+    f_ref, x2 = [], 0.0
+    for j in range(20):
+        x2 = walker._landing.step(j * dt, 0.0, 0.0, walker._past_touchdown(side), 0.0, 330.0)
+        f_ref.append(p.search_force * min(1.0, j * dt / p.force_ramp_time))
+    assert x2 == pytest.approx(-p.kp * f_ref[-1] - p.ki * dt * sum(f_ref), rel=1e-9)
+    assert x2 < -0.01
+
+
 def test_crosses_an_unknown_step_up_where_the_flat_walker_falls():
     """Issue 6: +4 cm step 1.175 m ahead, unknown to the planner. With the PI landing the G1
     crosses it; the flat-ground walker (off) trips on it and falls. Measured at this edge
@@ -269,7 +322,7 @@ def test_crosses_an_unknown_step_up_where_the_flat_walker_falls():
 
 def test_crosses_an_unknown_step_down():
     """Issue 6: -4 cm step 1.175 m ahead: crossed with the foot reaching down (the plan
-    waited), felt within the issue's 5 mm (measured 1.3 mm)."""
+    waited), felt within the issue's 5 mm (measured 1.4 mm)."""
     from biped.episodes import run_course
 
     pi = run_course("step-down", 0.04, landing="pi")

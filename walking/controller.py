@@ -94,7 +94,6 @@ class WalkingController:
         self._support: str | None = None
         # The current support ("both" or a side) and the τ it started at [s].
         self._part: tuple[str, float] | None = None
-        self._touchdown_tau = math.inf  # planned touchdown of the current landing, τ [s]
         self._ground0 = 0.0  # start ground height (mean contact height) [m]
         self._frame_above_ground = 0.0  # foot frame over its contacts, standing [m]
         self.offset = {side: 0.0 for side in FOOT_SIDES}  # stance command offsets [m]
@@ -225,7 +224,6 @@ class WalkingController:
                     predicted_height=self.felt[stance],
                 )
                 self.landings.append(record)
-                self._touchdown_tau = t1
                 self._landing = FootLanding(p, self.dt, record, estimate.load(swing))
         if p.enabled and stance is not None:
             self._retilt(stance, estimate, T[stance])
@@ -247,8 +245,7 @@ class WalkingController:
             else:
                 z_ref = T[swing][2, 3] + self.offset[swing]  # the flat ground of the start
             if landing is not None:
-                # Past the planned touchdown: the clock is at (or held at) the end of the swing.
-                past = support == "both" or self.tau + 0.5 * self.dt >= self._touchdown_tau
+                past = self._past_touchdown(support)
                 x2 = landing.step(t, estimate.load(swing), z_ref, past, share, self.weight)
                 if not p.enabled:
                     z_cmd[swing] = z_ref
@@ -317,6 +314,21 @@ class WalkingController:
             if p.enabled:
                 T[side][:3, :3] = T[side][:3, :3] @ _tilt_matrix(tilt[side])
         return T["left"], T["right"]
+
+    def _past_touchdown(self, support: str) -> bool:
+        """The plan's clock has reached the landing's planned touchdown.
+
+        In double support, or at the last τ of the single support, where the clock's next
+        step enters the double support. That τ is where the clock holds while it waits
+        for the landing (:meth:`_advance_clock`), so the waiting foot searches for the
+        ground. It is the part's end or, since placo's part times carry rounding
+        (2.0399999 for 2.04), one control period short of it; compared with the end
+        (``τ + T/2 >= end``), a clock waiting there never reached the touchdown, ``F_r``
+        stayed at zero and the waiting foot followed its reference in the air.
+        """
+        if support == "both":
+            return True
+        return bool(self.planner.trajectory.support_is_both(self.tau + self.dt))
 
     def _progress(self, support: str) -> tuple[float, float]:
         """Progress through the current support [-] and the τ at which it ends [s].
