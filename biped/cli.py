@@ -192,7 +192,8 @@ def _cmd_walk(args: argparse.Namespace) -> int:
             f"peak impact {'-' if peak is None else f'{peak:.0f} N'}, worst felt height "
             f"{'-' if err is None else f'{1e3 * err:.1f} mm'} from the truth, force "
             f"convergence {'-' if conv is None else f'{1e3 * conv:.0f} ms'} on average, "
-            f"plan waited {result.waited_s:.2f} s"
+            f"plan waited {result.waited_s:.2f} s, stood {result.unsensed_contact_time_s:.2f} s "
+            f"on unsensed (non-toe) contacts"
         )
         print(f"max tilt {result.max_tilt_deg:.1f} deg, real-time factor {result.rtf:.1f}")
         for key in ("video", "log"):

@@ -19,6 +19,8 @@ __all__ = ["IMPACT_WINDOW", "StandResult", "WalkResult", "run_course", "run_stan
 
 #: The impact of a touchdown: the largest ground force in this window after it [s].
 IMPACT_WINDOW = 0.05
+#: Vertical force through non-toe contacts that counts as standing on an unsensed one [N].
+UNSENSED_FORCE = 50.0
 #: A touchdown ends a flight of at least this long [s] (shorter: a toe chattering).
 MIN_FLIGHT = 0.1
 
@@ -173,6 +175,7 @@ class WalkResult(_Figures):
     max_landing_height_error_m: float | None  # felt against true ground, worst landing
     mean_force_convergence_s: float | None  # touchdown to |F - F_r| < tolerance, mean
     waited_s: float  # total time the plan waited for landings
+    unsensed_contact_time_s: float  # over UNSENSED_FORCE through non-toe contacts [s]
     log: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
     landing_log: list[dict[str, object]] = field(default_factory=list, repr=False)
 
@@ -254,6 +257,7 @@ def run_walk(
     start_xy = sim.truth.base_position(sim.data)[:2].copy()
     n_steps = int(round(duration / dt))
     zmp_err, base_err, tilts = [], [], []
+    unsensed = 0.0  # time standing partly on an unsensed (non-toe) contact [s]
     keys = (
         "t",
         "zmp_x",
@@ -318,6 +322,8 @@ def run_walk(
                 relative_true = cop[:2] - base[:2]
                 zmp_err.append(float(np.linalg.norm(relative_est - relative_true)))
         impacts.update(t, contacts, walker.landings)
+        if contacts.unsensed_force() > UNSENSED_FORCE:
+            unsensed += dt
         if sim.diverged():
             diverged, fell, fall_time = True, True, t
             break
@@ -359,6 +365,7 @@ def run_walk(
         max_landing_height_error_m=scored["max_landing_height_error_m"],
         mean_force_convergence_s=scored["mean_force_convergence_s"],
         waited_s=float(sum(r.waited for r in walker.landings)),
+        unsensed_contact_time_s=unsensed,
         log=log,
         landing_log=scored["rows"],
     )

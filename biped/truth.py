@@ -53,6 +53,20 @@ class GroundContacts:
             for side in FOOT_SIDES
         }
 
+    def unsensed_force(self) -> float:
+        """Vertical ground force on the robot through other geoms than its toes [N].
+
+        The PCFS springs measure the toes' loads only: an ankle or a shank resting on a
+        step's corner carries weight that the estimator cannot see.
+        """
+        return float(
+            sum(
+                abs(float(f[2]))
+                for toe, f in zip(self.toes, self.forces, strict=True)
+                if toe is None
+            )
+        )
+
     def toe_heights(self) -> dict[str, NDArray]:
         """Per foot, the height of each toe's ground contact (``TOES`` order) [m].
 

@@ -142,6 +142,22 @@ def test_estimated_contacts_are_the_true_ones_standing():
     assert forces["left"][0] + forces["right"][0] == pytest.approx(weight, rel=0.02)
 
 
+def test_unsensed_force_is_the_vertical_force_off_the_toes():
+    """GroundContacts.unsensed_force: |f_z| summed over the contacts that are no toe's (an
+    ankle resting on a step's corner, whose load the springs cannot measure); the toes'
+    forces stay the feet's."""
+    from biped.truth import GroundContacts
+
+    contacts = GroundContacts(
+        positions=np.zeros((3, 3)),
+        forces=np.array([[0.0, 0.0, 120.0], [5.0, 0.0, 80.0], [0.0, 2.0, 30.0]]),
+        toes=(("left", 0), None, None),
+        touches_above_shanks=False,
+    )
+    assert contacts.unsensed_force() == pytest.approx(110.0, abs=1e-12)
+    assert contacts.feet()["left"][0] == pytest.approx(120.0, abs=1e-12)
+
+
 def test_odometry_leaves_out_a_slipping_toe():
     """Seven anchored toes agree that the base moved 1 mm forward; one slides 5 mm back
     (off a step's corner): it is left out, and the base moves by the others' step."""

@@ -308,7 +308,9 @@ def test_crosses_an_unknown_step_up_where_the_flat_walker_falls():
     phase: worst felt toe 7.3 mm (the issue's 5 mm is not met here: a toe of the foot
     that straddles the edge, README), peak impact 529 N against off's 1032 N, a ratio of
     0.51 (the issue's one half is not quite met; README). The bounds guard those
-    figures."""
+    figures. The foot that straddles the edge stands on its ankle's hull for a while
+    (0.335 s over 50 N through contacts that are no toe's, measured; README), which the
+    springs cannot sense; the flat walker of the step-down course never does."""
     from biped.episodes import run_course
 
     pi = run_course("step-up", 0.04, landing="pi")
@@ -318,6 +320,7 @@ def test_crosses_an_unknown_step_up_where_the_flat_walker_falls():
     assert pi.max_landing_height_error_m <= 0.008
     assert pi.peak_impact_N <= 600.0 and pi.peak_impact_N < 0.6 * off.peak_impact_N
     assert pi.landings >= 10
+    assert 0.2 <= pi.unsensed_contact_time_s <= 0.5
 
 
 def test_crosses_an_unknown_step_down():
@@ -328,6 +331,7 @@ def test_crosses_an_unknown_step_down():
     pi = run_course("step-down", 0.04, landing="pi")
     assert pi.crossed and not pi.fell and pi.waited_s > 0.0
     assert pi.max_landing_height_error_m <= 0.005
+    assert pi.unsensed_contact_time_s == 0.0
 
 
 def _stance_estimate(forces, z, pitch: float = 0.0):
