@@ -220,17 +220,24 @@ def test_weight_share_reference():
     assert landing.force_reference(0.8, 330.0) == pytest.approx(264.0)
 
 
-def test_a_replan_mid_swing_keeps_the_swing_progress():
-    """A step adjustment replans placo mid-swing, and placo's new trajectory starts a new
-    part at the replan's tau. The swing's progress (which drives the swing foot's height
-    and tilt references) must go on from the lift-off: (tau - t_lift) / (t_end - t_lift)
-    with t_lift and t_end read from the plan before the replan, not restart at 0."""
+def _walker_with_a_plan():
+    """A walking controller whose planner has planned a 0.2 m/s walk from t = 0, feet
+    side by side at the gait's spacing (no simulation)."""
     from walking import WalkCommand, WalkingController
 
     walker = WalkingController()
     T_left, T_right = np.eye(4), np.eye(4)
     T_left[1, 3], T_right[1, 3] = 0.5 * walker.gait.feet_spacing, -0.5 * walker.gait.feet_spacing
     walker.planner.start(WalkCommand(vx=0.2), T_left, T_right, 0.0)
+    return walker
+
+
+def test_a_replan_mid_swing_keeps_the_swing_progress():
+    """A step adjustment replans placo mid-swing, and placo's new trajectory starts a new
+    part at the replan's tau. The swing's progress (which drives the swing foot's height
+    and tilt references) must go on from the lift-off: (tau - t_lift) / (t_end - t_lift)
+    with t_lift and t_end read from the plan before the replan, not restart at 0."""
+    walker = _walker_with_a_plan()
     traj, dt = walker.planner.trajectory, walker.dt
     k = 0
     while traj.support_is_both(k * dt):
@@ -257,12 +264,7 @@ def test_a_waiting_landing_is_past_its_touchdown_and_reaches_down():
     single support of the first 3 s of a plan: that tau is the part's end, or (placo's
     part times carry rounding, e.g. 2.0399999 for 2.04) one period short of it, where the
     old rule (tau + T/2 >= the part's end) left the waiting foot following x2r in the air."""
-    from walking import WalkCommand, WalkingController
-
-    walker = WalkingController()
-    T_left, T_right = np.eye(4), np.eye(4)
-    T_left[1, 3], T_right[1, 3] = 0.5 * walker.gait.feet_spacing, -0.5 * walker.gait.feet_spacing
-    walker.planner.start(WalkCommand(vx=0.2), T_left, T_right, 0.0)
+    walker = _walker_with_a_plan()
     traj, dt = walker.planner.trajectory, walker.dt
     ends = [
         k
@@ -310,7 +312,7 @@ def test_crosses_an_unknown_step_up_where_the_flat_walker_falls():
     0.51 (the issue's one half is not quite met; README). The bounds guard those
     figures. The foot that straddles the edge stands on its ankle's hull for a while
     (0.335 s over 50 N through contacts that are no toe's, measured; README), which the
-    springs cannot sense; the flat walker of the step-down course never does."""
+    springs cannot sense; on the step-down course no foot does."""
     from biped.episodes import run_course
 
     pi = run_course("step-up", 0.04, landing="pi")

@@ -148,18 +148,20 @@ class WalkingController:
     def _advance_clock(self) -> None:
         """τ += dt, unless the landing foot has not found the ground at its planned touchdown."""
         landing = self._landing
-        traj = self.planner.trajectory
-        nxt = self.tau + self.dt
         if landing is not None and self.landing_params.enabled:
-            both_now, both_next = traj.support_is_both(self.tau), traj.support_is_both(nxt)
             # Touchdown (and the weight transfer after it) waits for the foot to find the
             # ground.
-            hold = not both_now and both_next and not landing.supporting
+            hold = self._at_touchdown() and not landing.supporting
             if hold and landing.record.waited < self.landing_params.max_wait:
                 landing.record.waited += self.dt
                 self._last_wait = self.tau
                 return
-        self.tau = nxt
+        self.tau += self.dt
+
+    def _at_touchdown(self) -> bool:
+        """τ is the last of a single support: the clock's next step enters the double one."""
+        traj = self.planner.trajectory
+        return not traj.support_is_both(self.tau) and traj.support_is_both(self.tau + self.dt)
 
     # ---------------------------------------------------------------------- one step
     def step(self, snapshot: Snapshot, estimate: RobotEstimate, advance: bool = True) -> NDArray:
@@ -318,17 +320,15 @@ class WalkingController:
     def _past_touchdown(self, support: str) -> bool:
         """The plan's clock has reached the landing's planned touchdown.
 
-        In double support, or at the last τ of the single support, where the clock's next
-        step enters the double support. That τ is where the clock holds while it waits
-        for the landing (:meth:`_advance_clock`), so the waiting foot searches for the
-        ground. It is the part's end or, since placo's part times carry rounding
-        (2.0399999 for 2.04), one control period short of it; compared with the end
-        (``τ + T/2 >= end``), a clock waiting there never reached the touchdown, ``F_r``
-        stayed at zero and the waiting foot followed its reference in the air.
+        In double support, or at the last τ of the single support (:meth:`_at_touchdown`).
+        That τ is where the clock holds while it waits for the landing
+        (:meth:`_advance_clock`), so the waiting foot searches for the ground. It is the
+        part's end or, since placo's part times carry rounding (2.0399999 for 2.04), one
+        control period short of it; compared with the end (``τ + T/2 >= end``), a clock
+        waiting there never reached the touchdown, ``F_r`` stayed at zero and the waiting
+        foot followed its reference in the air.
         """
-        if support == "both":
-            return True
-        return bool(self.planner.trajectory.support_is_both(self.tau + self.dt))
+        return support == "both" or self._at_touchdown()
 
     def _progress(self, support: str) -> tuple[float, float]:
         """Progress through the current support [-] and the τ at which it ends [s].
