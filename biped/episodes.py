@@ -439,6 +439,7 @@ class _ImpactMonitor:
                 {
                     "side": rec.side,
                     "start_time_s": rec.start_time,
+                    "planned_touchdown_time_s": rec.planned_touchdown_time,
                     "touchdown_time_s": rec.touchdown_time,
                     "true_touchdown_time_s": t_true,
                     "converged_time_s": rec.converged_time,

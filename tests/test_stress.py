@@ -493,6 +493,50 @@ def test_fall_mode_classification(benchmarks_on_path):
     assert "xxxx" not in bench.EDGE_PATTERNS and "x.xx" not in bench.EDGE_PATTERNS
 
 
+def test_landing_wait_classification(benchmarks_on_path):
+    """benchmarks/bench_landing_waits.py: a landing-log row's wait, from its trace (5 ms
+    steps, planned touchdown at 0.1 s): searched when F_r rose above zero within the wait,
+    lateness = true touchdown - planned touchdown, the load at the planned touchdown; no
+    wait, no entry. The summary counts the long waits by late and early touchdowns."""
+    import bench_landing_waits as bench
+
+    t = [0.005 * k for k in range(60)]
+    force = [0.0 if tk < 0.08 else 30.0 for tk in t]  # touched at 0.08 s
+
+    def row(waited, true_td, f_ref):
+        trace = {"t": t, "force": force, "force_ref": f_ref}
+        return {
+            "waited_s": waited,
+            "planned_touchdown_time_s": 0.1,
+            "true_touchdown_time_s": true_td,
+            "trace": trace,
+        }
+
+    blind = bench.classify(row(0.08, 0.15, [0.0] * len(t)))
+    assert blind["waited_s"] == 0.08 and not blind["searched"]
+    assert blind["lateness_s"] == pytest.approx(0.05, abs=1e-12)
+    searching = [0.0 if tk < 0.1 + 1e-9 else 250.0 for tk in t]  # the ramp's first step is 0
+    late = bench.classify(row(0.08, 0.15, searching))
+    assert late["searched"]
+    # F_r rises only after the wait: the wait itself did not search.
+    assert not bench.classify(row(0.02, 0.15, [0.0 if tk < 0.15 else 60.0 for tk in t]))["searched"]
+    early = bench.classify(row(0.07, 0.08, searching))
+    assert early["lateness_s"] == pytest.approx(-0.02, abs=1e-12)
+    assert early["force_at_plan_N"] == 30.0
+    assert bench.classify(row(0.0, 0.08, searching)) is None
+    summary = bench.summarize(
+        [blind, late, early, bench.classify(row(0.03, None, searching))], 0.05
+    )
+    assert summary["waits"] == 4 and summary["waits_without_search"] == 1
+    assert summary["long_waits"] == 3
+    assert summary["long_waits_late_touchdown"] == 2
+    assert summary["median_lateness_s"] == pytest.approx(0.05, abs=1e-12)
+    assert summary["long_waits_touched_before_plan"] == 1
+    assert summary["median_force_at_plan_touched_before_N"] == 30.0
+    assert summary["long_waits_never_touched"] == 0
+    assert summary["median_wait_s"] == pytest.approx(0.075, abs=1e-12)
+
+
 def test_benchmark_counts_exit_with_code_2(benchmarks_on_path, capsys):
     """The benchmarks' shared count check: a count below 1 is a usage error (exit code 2,
     the option and its value named), 1 passes."""

@@ -304,6 +304,22 @@ def test_a_waiting_landing_is_past_its_touchdown_and_reaches_down():
     assert x2 < -0.01
 
 
+def test_a_landing_records_when_the_plan_reached_its_touchdown():
+    """LandingRecord.planned_touchdown_time: predicted when the landing starts (0.1 s here),
+    then the time the plan's clock reached the touchdown (its first step past it, 0.12 s),
+    where a wait for the landing starts; later steps leave it there."""
+    dt = 0.005
+    record = LandingRecord(
+        side="left", start_time=0.0, planned_touchdown_time=0.1, predicted_height=0.0
+    )
+    landing = FootLanding(LandingParams(), dt, record)
+    for k in range(40):
+        landing.step(k * dt, 0.0, 0.0, k >= 24, 0.0, 330.0)
+        if k == 23:
+            assert record.planned_touchdown_time == 0.1
+    assert record.planned_touchdown_time == pytest.approx(24 * dt, abs=1e-12)
+
+
 def test_crosses_an_unknown_step_up_where_the_flat_walker_falls():
     """Issue 6: +4 cm step 1.175 m ahead, unknown to the planner. With the PI landing the G1
     crosses it; the flat-ground walker (off) trips on it and falls. Measured at this edge
@@ -327,13 +343,18 @@ def test_crosses_an_unknown_step_up_where_the_flat_walker_falls():
 
 def test_crosses_an_unknown_step_down():
     """Issue 6: -4 cm step 1.175 m ahead: crossed with the foot reaching down (the plan
-    waited), felt within the issue's 5 mm (measured 1.4 mm)."""
+    waited), felt within the issue's 5 mm (measured 1.4 mm). Each landing starts at half
+    its 0.4 s single support (start_fraction 0.5), so its log's planned touchdown, the time
+    the plan's clock reached it, is 0.2 s later, less up to two control periods (the
+    first step at half the swing; placo's rounding of the part's end)."""
     from biped.episodes import run_course
 
     pi = run_course("step-down", 0.04, landing="pi")
     assert pi.crossed and not pi.fell and pi.waited_s > 0.0
     assert pi.max_landing_height_error_m <= 0.005
     assert pi.unsensed_contact_time_s == 0.0
+    lead = [r["planned_touchdown_time_s"] - r["start_time_s"] for r in pi.landing_log]
+    assert lead and all(0.2 - 2 * 0.005 - 1e-9 <= x <= 0.2 + 1e-9 for x in lead)
 
 
 def _stance_estimate(forces, z, pitch: float = 0.0):

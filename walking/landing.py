@@ -153,7 +153,9 @@ class LandingRecord:
 
     side: str
     start_time: float  # force control switched on [s]
-    planned_touchdown_time: float  # the plan's touchdown, in simulation time [s]
+    # The plan's touchdown in simulation time [s]: predicted when the landing starts, then
+    # the time the plan's clock reached it (a wait for the landing starts there).
+    planned_touchdown_time: float
     predicted_height: float  # ground height the plan expected [m]
     touchdown_time: float | None = None  # filtered load above touch_force [s]
     converged_time: float | None = None  # [s]
@@ -254,9 +256,11 @@ class FootLanding:
             weight: Robot weight [N].
         """
         if past_touchdown:
-            self._since_td_plan = (
-                0.0 if self._since_td_plan is None else self._since_td_plan + self.period
-            )
+            if self._since_td_plan is None:
+                self._since_td_plan = 0.0
+                self.record.planned_touchdown_time = t
+            else:
+                self._since_td_plan += self.period
         f = float(self.filter.update(force))
         f_ref = self.force_reference(share, weight)
         x2 = float(self.controller.command(f, f_ref, x2_ref))
