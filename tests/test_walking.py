@@ -439,6 +439,34 @@ def test_a_support_toe_that_stops_bearing_is_felt_anew(walker):
     assert walker.felt["right"] == pytest.approx(0.024, abs=1e-12)
 
 
+def test_a_support_toe_that_slides_while_bearing_is_felt_anew(walker):
+    """A foot straddles a step's edge: front toes felt on the top (0.040 m), rear toes on
+    the lower level (0.000 m), the odometry 2 mm high (offset felt - z = -2 mm). The front
+    left toe slides 12 mm down the riser, still bearing: its offset (+10 mm) is 12 mm
+    from the foot's (the median, -2 mm), beyond slip_tolerance, so it is felt anew at
+    0.030 - 0.002 = 0.028 m; the others keep theirs. A drift common to all toes (1 mm)
+    re-feels none. Of two toes that disagree, the one nearer the last offset is kept."""
+    tol = walker.landing_params.slip_tolerance
+    assert tol < 0.012
+    walker._toe_offset["right"] = -0.002
+    walker.felt_toes["right"] = np.array([0.040, 0.040, 0.000, 0.000])
+    forces = [100.0, 100.0, 200.0, 200.0]
+    walker._fill_felt_toes(_stance_estimate(forces, [0.030, 0.042, 0.002, 0.002]), "right")
+    np.testing.assert_allclose(walker.felt_toes["right"], [0.028, 0.040, 0.0, 0.0], atol=1e-12)
+    expected = (100.0 * 0.028 + 100.0 * 0.040) / 600.0
+    assert walker.felt["right"] == pytest.approx(expected, abs=1e-12)
+    assert walker._toe_offset["right"] == pytest.approx(-0.002, abs=1e-12)
+    # A drift of the odometry moves every toe alike: nothing is re-felt.
+    walker._fill_felt_toes(_stance_estimate(forces, [0.031, 0.043, 0.003, 0.003]), "right")
+    np.testing.assert_allclose(walker.felt_toes["right"], [0.028, 0.040, 0.0, 0.0], atol=1e-12)
+    assert walker._toe_offset["right"] == pytest.approx(-0.003, abs=1e-12)
+    # Two toes bear: the front right one slid 12 mm, the rear left one stood still.
+    walker.felt_toes["right"] = np.array([np.nan, 0.040, 0.000, np.nan])
+    two = _stance_estimate([0.0, 100.0, 200.0, 0.0], [0.0, 0.031, 0.003, 0.0])
+    walker._fill_felt_toes(two, "right")
+    np.testing.assert_allclose(walker.felt_toes["right"][1:3], [0.028, 0.0], atol=1e-12)
+
+
 def _toe_heights(walker, roll: float, pitch: float) -> np.ndarray:
     """Toe heights [m] of a foot tilted by (roll, pitch) [rad], exact rotation R_x R_y."""
     from walking.controller import _tilt_matrix

@@ -106,7 +106,10 @@ class WalkingController:
         self._felt_candidate: NDArray | None = None  # felt toes of the landing foot [m]
         self._felt_imbalance = math.inf  # load difference of the feet at that moment [N]
         self._felt_forces = np.ones(len(TOES))  # the landing toes' loads at that moment [N]
+        self._felt_offset = 0.0  # the odometry correction they were felt with [m]
         self._correction = 0.0  # felt minus odometry height, last support foot's [m]
+        # Per support foot, the offset felt − z of its toes that stand still [m].
+        self._toe_offset: dict[str, float] = {}
         # Servo stiffness scale per joint (JOINT_NAMES order), asked of the robot.
         self.servo_scale = np.ones(len(JOINT_NAMES))
         self._frozen = False  # the landing foot is held (force control ended)
@@ -129,6 +132,7 @@ class WalkingController:
         for side in FOOT_SIDES:
             z = estimate.contacts[side][:, 2].copy()
             self.felt_toes[side] = z
+            self._toe_offset[side] = 0.0
             h = _weighted_height(z, estimate.feet[side].forces, _loaded_toes(estimate, side))
             heights[side] = float(z.mean()) if h is None else h
         self._ground0 = 0.5 * (heights["left"] + heights["right"])
@@ -296,6 +300,7 @@ class WalkingController:
                     toes = np.where(land_loaded, estimate.contacts[side][:, 2] + correction, np.nan)
                     self._felt_candidate = toes
                     self._felt_imbalance = imbalance
+                    self._felt_offset = correction
                     self._felt_forces = np.asarray(estimate.feet[side].forces, dtype=float)
         # CoM height: follows the felt ground under the support (weighted in double support).
         # (placo plans the CoM at the walking height above z = 0 wherever the feet are.)
@@ -425,6 +430,14 @@ class WalkingController:
         higher felt height, the next landing is measured against it, and the felt
         ground ratchets upward over a course. The foot's felt height (the next landing's
         prediction) then includes the toes felt anew.
+
+        A toe that moves against the ground while it bears (it slides down a step's riser,
+        or rolls over a corner) is felt anew too. Every toe that stands still on the ground
+        has the same offset ``felt − z`` (the odometry's drift, common to the foot); the
+        foot's offset is the median of its loaded toes' (of two, the one nearer the last),
+        and a toe whose own offset is more than ``slip_tolerance`` from it is re-felt with
+        it. Without this a toe that slid on a corner kept its felt height, and every toe
+        felt after it, and every later landing, inherited its error.
         """
         felt = self.felt_toes[side]
         forces = np.asarray(estimate.feet[side].forces, dtype=float)
@@ -432,11 +445,22 @@ class WalkingController:
         loaded = _loaded_toes(estimate, side)
         known = loaded & np.isfinite(felt)
         new = loaded & ~np.isfinite(felt)
-        if not new.any() or not known.any():
+        if not known.any():
             return
         z = estimate.contacts[side][:, 2]
-        correction = float(np.mean(felt[known] - z[known]))
-        felt[new] = z[new] + correction
+        offsets = felt[known] - z[known]
+        reference = self._toe_offset.get(side)
+        if offsets.size >= 3 or reference is None:
+            offset = float(np.median(offsets))
+        else:
+            offset = float(offsets[np.argmin(np.abs(offsets - reference))])
+        self._toe_offset[side] = offset
+        slipped = np.zeros_like(known)
+        slipped[known] = np.abs(offsets - offset) > self.landing_params.slip_tolerance
+        refelt = new | slipped
+        if not refelt.any():
+            return
+        felt[refelt] = z[refelt] + offset
         if self.landing_params.enabled:
             height = _weighted_height(felt, forces, np.isfinite(felt))
             if height is not None:
@@ -477,6 +501,7 @@ class WalkingController:
                 loaded = _loaded_toes(estimate, stance)
                 felt = _weighted_height(z, estimate.feet[stance].forces, loaded)
                 self._felt_candidate = np.where(loaded, z, np.nan)
+                self._felt_offset = self._correction
                 felt = float(z.mean()) if felt is None else felt
             rec.felt_height = felt
             rec.felt_toes = self._felt_candidate.copy()
@@ -484,6 +509,7 @@ class WalkingController:
             if self.landing_params.enabled:
                 self.felt[stance] = rec.felt_height
                 self.felt_toes[stance] = self._felt_candidate.copy()
+                self._toe_offset[stance] = self._felt_offset
                 if not self._frozen:
                     T = (
                         self.targets.T_world_left
