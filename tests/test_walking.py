@@ -323,27 +323,27 @@ def test_a_landing_records_when_the_plan_reached_its_touchdown():
 def test_crosses_an_unknown_step_up_where_the_flat_walker_falls():
     """Issue 6: +4 cm step 1.175 m ahead, unknown to the planner. With the PI landing the G1
     crosses it; the flat-ground walker (off) trips on it and falls. Measured at this edge
-    phase: worst felt toe 7.3 mm (the issue's 5 mm is not met here: a toe of the foot
-    that straddles the edge, README), peak impact 529 N against off's 1032 N, a ratio of
-    0.51 (the issue's one half is not quite met; README). The bounds guard those
-    figures. The foot that straddles the edge stands on its ankle's hull for a while
-    (0.335 s over 50 N through contacts that are no toe's, measured; README), which the
-    springs cannot sense; on the step-down course no foot does."""
+    phase: worst felt toe 3.2 mm (7.3 mm before the slip fix: a toe of the straddling foot
+    kept the height it was felt at after it moved; README), peak impact 490 N against
+    off's 1032 N, a ratio of 0.475: the issue's 5 mm and one half, at this phase (not at
+    every phase; README). The foot that straddles the edge stands on its ankle's hull for a
+    while (0.36 s over 50 N through contacts that are no toe's, measured; README), which
+    the springs cannot sense; on the step-down course no foot does."""
     from biped.episodes import run_course
 
     pi = run_course("step-up", 0.04, landing="pi")
     off = run_course("step-up", 0.04, landing="off")
     assert pi.crossed and not pi.fell
     assert off.fell and not off.crossed
-    assert pi.max_landing_height_error_m <= 0.008
-    assert pi.peak_impact_N <= 600.0 and pi.peak_impact_N < 0.6 * off.peak_impact_N
+    assert pi.max_landing_height_error_m <= 0.005
+    assert pi.peak_impact_N <= 0.5 * off.peak_impact_N
     assert pi.landings >= 10
     assert 0.2 <= pi.unsensed_contact_time_s <= 0.5
 
 
 def test_crosses_an_unknown_step_down():
     """Issue 6: -4 cm step 1.175 m ahead: crossed with the foot reaching down (the plan
-    waited), felt within the issue's 5 mm (measured 1.4 mm). Each landing starts at half
+    waited), felt within the issue's 5 mm (measured 2.0 mm). Each landing starts at half
     its 0.4 s single support (start_fraction 0.5), so its log's planned touchdown, the time
     the plan's clock reached it, is 0.2 s later, less up to two control periods (the
     first step at half the swing; placo's rounding of the part's end)."""
