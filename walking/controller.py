@@ -109,7 +109,7 @@ class WalkingController:
         self._felt_offset = 0.0  # the odometry correction they were felt with [m]
         self._correction = 0.0  # felt minus odometry height, last support foot's [m]
         # Per support foot, the offset felt − z of its toes that stand still [m].
-        self._toe_offset: dict[str, float] = {}
+        self._toe_offset = {side: 0.0 for side in FOOT_SIDES}
         # Servo stiffness scale per joint (JOINT_NAMES order), asked of the robot.
         self.servo_scale = np.ones(len(JOINT_NAMES))
         self._frozen = False  # the landing foot is held (force control ended)
@@ -449,11 +449,10 @@ class WalkingController:
             return
         z = estimate.contacts[side][:, 2]
         offsets = felt[known] - z[known]
-        reference = self._toe_offset.get(side)
-        if offsets.size >= 3 or reference is None:
+        if offsets.size >= 3:
             offset = float(np.median(offsets))
         else:
-            offset = float(offsets[np.argmin(np.abs(offsets - reference))])
+            offset = float(offsets[np.argmin(np.abs(offsets - self._toe_offset[side]))])
         self._toe_offset[side] = offset
         slipped = np.zeros_like(known)
         slipped[known] = np.abs(offsets - offset) > self.landing_params.slip_tolerance
