@@ -434,10 +434,12 @@ class WalkingController:
         A toe that moves against the ground while it bears (it slides down a step's riser,
         or rolls over a corner) is felt anew too. Every toe that stands still on the ground
         has the same offset ``felt − z`` (the odometry's drift, common to the foot); the
-        foot's offset is the median of its loaded toes' (of two, the one nearer the last),
-        and a toe whose own offset is more than ``slip_tolerance`` from it is re-felt with
-        it. Without this a toe that slid on a corner kept its felt height, and every toe
-        felt after it, and every later landing, inherited its error.
+        foot's offset is the loaded toe's offset nearest the foot's last one, and a toe
+        whose own offset is more than ``slip_tolerance`` from it is re-felt with it. (A
+        median of the toes' offsets, tried first, is fooled by a pair of toes sliding
+        together: of four it falls between the pair and the rest, of three it re-feels
+        the toe that stood still.) Without this a toe that slid on a corner kept its felt
+        height, and every toe felt after it, and every later landing, inherited its error.
         """
         felt = self.felt_toes[side]
         forces = np.asarray(estimate.feet[side].forces, dtype=float)
@@ -449,10 +451,9 @@ class WalkingController:
             return
         z = estimate.contacts[side][:, 2]
         offsets = felt[known] - z[known]
-        if offsets.size >= 3:
-            offset = float(np.median(offsets))
-        else:
-            offset = float(offsets[np.argmin(np.abs(offsets - self._toe_offset[side]))])
+        # The toes that stand still share the foot's last offset (the odometry drifts by
+        # fractions of a millimetre a step): the toe offset nearest it is the foot's.
+        offset = float(offsets[np.argmin(np.abs(offsets - self._toe_offset[side]))])
         self._toe_offset[side] = offset
         slipped = np.zeros_like(known)
         slipped[known] = np.abs(offsets - offset) > self.landing_params.slip_tolerance
