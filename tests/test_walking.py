@@ -117,7 +117,7 @@ def test_push_while_walking(direction, start):
 @pytest.mark.slow
 def test_walks_thirty_seconds():
     """30 s on flat ground. The felt ground stays at the floor's height: worst felt toe
-    within 2 mm of MuJoCo's contacts (measured 1.0 mm; with the ground's give under the
+    within 2 mm of MuJoCo's contacts (measured 1.4 mm; with the ground's give under the
     toes left out of the estimate the felt toes crept up to 16.8 mm)."""
     result = run_walk(WalkCommand(0.2), duration=30.0)
     assert not result.fell and result.distance_m > 5.0
@@ -352,7 +352,7 @@ def test_crosses_an_unknown_step_up_where_the_flat_walker_falls():
 
 def test_crosses_an_unknown_step_down():
     """Issue 6: -4 cm step 1.175 m ahead: crossed with the foot reaching down (the plan
-    waited), felt within the issue's 5 mm (measured 2.0 mm). Each landing starts at half
+    waited), felt within the issue's 5 mm (measured 1.1 mm). Each landing starts at half
     its 0.4 s single support (start_fraction 0.5), so its log's planned touchdown, the time
     the plan's clock reached it, is 0.2 s later, less up to two control periods (the
     first step at half the swing; placo's rounding of the part's end)."""
