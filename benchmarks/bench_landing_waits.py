@@ -8,7 +8,8 @@ from the episode's landing log:
 * whether the foot searched while it held: ``F_r`` above zero at some step of the wait
   (past the planned touchdown the reference is the search force, or the contact force
   once the foot has touched, and the integral reaches down); a wait with ``F_r`` at zero
-  throughout is the bug fixed in the revision of the README's "waiting foot's search";
+  throughout is the bug fixed in the revision of "The waiting foot's search"
+  (``docs/unknown-terrain-experiments.md``);
 * the foot's true touchdown (MuJoCo) against the planned one: *late* (after it: the
   ground is lower than the plan, or the foot lags its command) or *early* (the foot had
   touched before it, yet did not carry the contact force in time), with the load it

@@ -493,6 +493,40 @@ def test_fall_mode_classification(benchmarks_on_path):
     assert "xxxx" not in bench.EDGE_PATTERNS and "x.xx" not in bench.EDGE_PATTERNS
 
 
+def test_edge_hazard_bookkeeping(benchmarks_on_path):
+    """benchmarks/bench_edge_hazard.py: a terrain's edges are where its height changes
+    (from the floor at 0, blocks of one height make none), their rises add up to the last
+    level (a telescoping sum); the nearest edge to a set of toe spans is at distance 0
+    inside a span; risks are falls over edges reached per bin of |rise|, the last bin open."""
+    import bench_edge_hazard as bench
+
+    from biped.terrain import Block, make_terrain
+
+    step = make_terrain("step-up", height=0.04)
+    assert bench.terrain_edges(step) == [(pytest.approx(step.blocks[0].x0), pytest.approx(0.04))]
+    field = make_terrain("random-steps", height=0.04, seed=3)
+    edges = bench.terrain_edges(field)
+    assert sum(r for _, r in edges) == pytest.approx(field.blocks[-1].height, abs=1e-12)
+    assert all(abs(r) <= 0.04 + 1e-12 for _, r in edges)
+    flat_run = SimpleNamespace(blocks=(Block(1.0, 1.25, 0.02), Block(1.25, 1.5, 0.02)))
+    assert bench.terrain_edges(flat_run) == [(1.0, 0.02)]
+    gap = SimpleNamespace(blocks=(Block(1.0, 1.2, 0.03), Block(1.5, 1.7, 0.01)))
+    assert bench.terrain_edges(gap) == [(1.0, 0.03), (1.5, 0.01)]  # the gap is floor
+
+    edges = [(1.0, 0.03), (1.25, -0.02), (1.5, 0.01)]
+    assert bench.nearest_edge(edges, [(1.2, 1.39)]) == (1.25, -0.02, 0.0)
+    x, rise, d = bench.nearest_edge(edges, [(0.70, 0.89), (1.52, 1.71)])
+    assert (x, rise) == (1.5, 0.01) and d == pytest.approx(0.02, abs=1e-12)
+    assert bench.nearest_edge([], [(0.0, 0.2)]) is None
+
+    table = bench.hazard_by_height([0.005, -0.015, 0.025, 0.035, -0.035], [-0.035], [0.01, 0.03])
+    assert [b["reached"] for b in table] == [1, 2, 2]
+    assert [b["reached_up"] for b in table] == [1, 1, 1]
+    assert [b["falls"] for b in table] == [0, 0, 1]
+    assert table[2]["risk"] == pytest.approx(0.5) and table[2]["max_m"] == math.inf
+    assert bench.hazard_by_height([], [], [0.01])[0]["risk"] is None
+
+
 def test_landing_wait_classification(benchmarks_on_path):
     """benchmarks/bench_landing_waits.py: a landing-log row's wait, from its trace (5 ms
     steps, planned touchdown at 0.1 s): searched when F_r rose above zero within the wait,
