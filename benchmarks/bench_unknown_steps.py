@@ -1,13 +1,14 @@
 """Crossing rates of single unknown steps over the phase of the gait at the edge.
 
 A blind walker cannot choose where its feet meet an edge, and whether a course is crossed
-depends on it (which foot straddles the edge, and how far). This sweep moves the step by
-2.5 cm at a time over one 0.2 m stride (8 positions from 1.0 m) and walks each course with
-each landing mode and foot; it prints the crossing rate, the largest touchdown force and
-the worst felt-height error.
+depends on it (which foot straddles the edge, and how far). This sweep moves the step
+over one 0.2 m stride in ``--positions`` even steps from 1.0 m (8: 2.5 cm apart) and walks
+each course with each landing mode and foot; it prints the crossing rate, the largest
+touchdown force and the worst felt-height error.
 
     python benchmarks/bench_unknown_steps.py [--terrain step-up,step-down]
-        [--heights 0.04] [--landing pi,off] [--feet pcfs] [--workers 2] [--json]
+        [--heights 0.04] [--landing pi,off] [--feet pcfs] [--positions 8] [--workers 2]
+        [--json]
 """
 
 from __future__ import annotations
@@ -15,9 +16,15 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from concurrent.futures import ProcessPoolExecutor
 
-DISTANCES = [1.0 + 0.025 * i for i in range(8)]
+from _pool import run_tasks
+
+STRIDE = 0.2  # one stride of the default gait: two 0.1 m steps [m]
+
+
+def distances(positions: int, start: float = 1.0) -> list[float]:
+    """``positions`` step distances [m], evenly over one stride from ``start``."""
+    return [start + STRIDE * i / positions for i in range(positions)]
 
 
 def episode(args: tuple) -> dict:
@@ -45,20 +52,33 @@ def main() -> None:
     parser.add_argument("--heights", default="0.04")
     parser.add_argument("--landing", default="pi,off")
     parser.add_argument("--feet", default="pcfs")
+    parser.add_argument("--positions", type=int, default=8)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
+    for name in ("positions", "workers"):
+        if getattr(args, name) < 1:
+            parser.error(f"--{name} must be >= 1, got {getattr(args, name)}")
+    try:
+        heights = [float(h) for h in args.heights.split(",")]
+    except ValueError:
+        parser.error(f"--heights must be comma-separated heights [m], got {args.heights!r}")
+    if any(not h > 0.0 for h in heights):
+        parser.error(f"--heights must be > 0, got {args.heights!r}")
     tasks = [
-        (terrain, float(h), landing, feet, d)
+        (terrain, h, landing, feet, d)
         for terrain in args.terrain.split(",")
-        for h in args.heights.split(",")
+        for h in heights
         for landing in args.landing.split(",")
         for feet in args.feet.split(",")
-        for d in DISTANCES
+        for d in distances(args.positions)
     ]
     start = time.perf_counter()
-    with ProcessPoolExecutor(args.workers) as pool:
-        rows = list(pool.map(episode, tasks))
+    order = {task: i for i, task in enumerate(tasks)}
+    rows = run_tasks(episode, tasks, args.workers)
+    rows.sort(
+        key=lambda r: order[(r["terrain"], r["height_m"], r["landing"], r["feet"], r["distance_m"])]
+    )
     groups: dict[tuple, list[dict]] = {}
     for row in rows:
         key = (row["terrain"], row["height_m"], row["landing"], row["feet"])

@@ -493,6 +493,18 @@ def test_fall_mode_classification(benchmarks_on_path):
     assert "xxxx" not in bench.EDGE_PATTERNS and "x.xx" not in bench.EDGE_PATTERNS
 
 
+def test_unknown_steps_positions(benchmarks_on_path):
+    """benchmarks/bench_unknown_steps.py: ``--positions N`` puts the step at N distances
+    evenly over one 0.2 m stride from 1.0 m; 8 gives the README's 2.5 cm apart, 16 the
+    12.5 mm sweep, and no position reaches the next stride's first."""
+    import bench_unknown_steps as bench
+
+    assert bench.distances(8) == pytest.approx([1.0 + 0.025 * i for i in range(8)], abs=1e-12)
+    d16 = bench.distances(16)
+    assert len(d16) == 16 and d16[0] == 1.0 and d16[-1] < 1.2
+    assert np.diff(d16) == pytest.approx(np.full(15, 0.0125), abs=1e-12)
+
+
 def test_edge_hazard_bookkeeping(benchmarks_on_path):
     """benchmarks/bench_edge_hazard.py: a terrain's edges are where its height changes
     (from the floor at 0, blocks of one height make none), their rises add up to the last
