@@ -24,7 +24,6 @@ import json
 import math
 import time
 
-import numpy as np
 from _pool import check_counts, field_parser, run_tasks
 
 
@@ -99,23 +98,23 @@ def hazard_by_height(
 def episode(args: tuple) -> dict:
     height, seed, landing, tilt_deg = args
     from biped.episodes import run_course
-    from biped.g1 import PcfsFootParams
+    from biped.g1 import FOOT_SIDES, TOES
     from biped.terrain import make_terrain
 
-    toes = np.array(list(PcfsFootParams().toe_positions().values()))  # ankle roll frame
-    state = {"above": False, "spans": None, "front": -math.inf}
+    state = {"above": False, "spans": None, "front": -math.inf, "toe_sites": None}
 
     def watch(sim) -> None:
         data, model = sim.data, sim.model
-        R = data.xmat[model.body("pelvis").id].reshape(3, 3)
-        tilt = math.degrees(math.acos(max(-1.0, min(1.0, float(R[2, 2])))))
+        if state["toe_sites"] is None:  # the toes' contact-point sites, per foot
+            state["toe_sites"] = [
+                [model.site(f"{side}_toe_{toe}").id for toe in TOES] for side in FOOT_SIDES
+            ]
         spans = []
-        for side in ("left", "right"):
-            body = model.body(f"{side}_ankle_roll_link").id
-            x = data.xpos[body][0] + toes @ data.xmat[body].reshape(3, 3)[0]
+        for sites in state["toe_sites"]:
+            x = data.site_xpos[sites, 0]
             spans.append((float(x.min()), float(x.max())))
         state["front"] = max(state["front"], max(hi for _, hi in spans))
-        tilted = tilt > tilt_deg
+        tilted = sim.truth.tilt_deg(data) > tilt_deg
         if tilted and not state["above"]:
             state["spans"] = spans
         state["above"] = tilted

@@ -17,7 +17,7 @@ import argparse
 import json
 import time
 
-from _pool import run_tasks
+from _pool import check_counts, run_tasks
 
 STRIDE = 0.2  # one stride of the default gait: two 0.1 m steps [m]
 
@@ -56,9 +56,7 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
-    for name in ("positions", "workers"):
-        if getattr(args, name) < 1:
-            parser.error(f"--{name} must be >= 1, got {getattr(args, name)}")
+    check_counts(parser, args, "positions", "workers")
     try:
         heights = [float(h) for h in args.heights.split(",")]
     except ValueError:
