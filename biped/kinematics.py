@@ -7,9 +7,7 @@ fixed here at their unloaded positions.
 
 from __future__ import annotations
 
-import tempfile
 from functools import lru_cache
-from pathlib import Path
 
 import numpy as np
 import placo
@@ -22,16 +20,17 @@ __all__ = ["load_placo_robot", "placo_frame", "set_placo_state"]
 
 
 @lru_cache(maxsize=2)
-def _urdf_file(params: PcfsFootParams) -> Path:
-    folder = Path(tempfile.mkdtemp(prefix="g1_pcfs_"))
-    path = folder / "robot.urdf"
-    path.write_text(pcfs_urdf(params))
-    return path
+def _urdf_text(params: PcfsFootParams) -> str:
+    return pcfs_urdf(params)
 
 
 def load_placo_robot(params: PcfsFootParams = PcfsFootParams()) -> placo.HumanoidRobot:
-    """A new placo ``HumanoidRobot`` of the G1 with PCFS frames (self-collisions off)."""
-    return placo.HumanoidRobot(str(_urdf_file(params)), placo.Flags.ignore_collisions)
+    """A new placo ``HumanoidRobot`` of the G1 with PCFS frames (self-collisions off).
+
+    The URDF is handed to placo as text (its mesh paths are absolute), so that no file is
+    left behind: each process wrote one to a temporary folder before and never removed it.
+    """
+    return placo.HumanoidRobot("", placo.Flags.ignore_collisions, _urdf_text(params))
 
 
 def placo_frame(robot: placo.HumanoidRobot, name: str) -> NDArray[np.float64]:

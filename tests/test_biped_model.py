@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import tempfile
+
 import mujoco
 import numpy as np
+import placo
 import pytest
 
 from biped.errors import FrameNotFoundError
-from biped.g1 import FOOT_SIDES, JOINT_NAMES, TOES, pcfs_urdf
+from biped.g1 import FOOT_SIDES, JOINT_NAMES, TOES, PcfsFootParams, pcfs_urdf
 from biped.kinematics import load_placo_robot, placo_frame, set_placo_state
 from biped.model import compile_scene, export_model
 from pcfs.mujoco_foot import warning_counts
@@ -35,6 +38,24 @@ def test_same_total_mass(model, placo_robot):
     mujoco_mass = float(model.body_subtreemass[0])
     assert placo_robot.total_mass() == pytest.approx(mujoco_mass, rel=0.01)
     assert mujoco_mass == pytest.approx(33.34, abs=0.01)
+
+
+def test_placo_robot_leaves_no_file(tmp_path, monkeypatch):
+    """Loading the placo robot writes nothing to the temporary folder (each process left a
+    URDF there before), and gives the robot that placo loads from the same URDF in a file."""
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    robot = load_placo_robot()
+    assert list(tmp_path.iterdir()) == []
+    path = tmp_path / "robot.urdf"
+    path.write_text(pcfs_urdf(PcfsFootParams()))
+    from_file = placo.HumanoidRobot(str(path), placo.Flags.ignore_collisions)
+    assert sorted(robot.frame_names()) == sorted(from_file.frame_names())
+    for r in (robot, from_file):
+        r.update_kinematics()
+    for name in FRAMES:
+        np.testing.assert_allclose(
+            placo_frame(robot, name), placo_frame(from_file, name), atol=1e-12
+        )
 
 
 def test_frames_agree_over_random_configurations(model, placo_robot):

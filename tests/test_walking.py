@@ -391,8 +391,9 @@ def walker():
 def test_stance_foot_takes_the_ground_tilt_once_all_toes_bear(walker):
     """A stance foot held at a conformed pitch (0.14 rad) whose toe slipped off the edge
     stands flat on four toes: the held tilt follows the measured one by the first-order
-    law tilt += (1 - exp(-dt / tau)) error, until within retilt_threshold; with two toes
-    bearing, or an error inside the threshold, it is left alone."""
+    law tilt += (1 - exp(-dt / tau)) error, until within retilt_threshold; on a front and
+    a rear toe only its pitch follows; on its front toes only, or with an error inside
+    the threshold, it is left alone."""
     p = walker.landing_params
     a = 1.0 - np.exp(-walker.dt / p.retilt_time_constant)
     flat = _stance_estimate([80.0] * 4, [0.0] * 4, pitch=0.0)
@@ -406,9 +407,14 @@ def test_stance_foot_takes_the_ground_tilt_once_all_toes_bear(walker):
     assert 0.0 < walker.tilt["right"][1] <= p.retilt_threshold
     walker.tilt["right"] = np.array([0.0, 0.14])
     walker._retilt("right", _stance_estimate([80.0, 80.0, 0.0, 0.0], [0.0] * 4), np.eye(4))
-    assert walker.tilt["right"][1] == 0.14  # on two toes: the foot may be rolling
+    assert walker.tilt["right"][1] == 0.14  # on its front toes: the foot may be rolling
     walker._retilt("right", _stance_estimate([80.0] * 4, [0.0] * 4, pitch=0.12), np.eye(4))
     assert walker.tilt["right"][1] == 0.14  # 0.02 rad inside the threshold
+    # On a front and a rear toe (fl, rl): the pitch follows by the same law, the roll
+    # (0.1 rad held, measured 0) is left alone.
+    walker.tilt["right"] = np.array([0.1, 0.14])
+    walker._retilt("right", _stance_estimate([80.0, 0.0, 80.0, 0.0], [0.0] * 4), np.eye(4))
+    np.testing.assert_allclose(walker.tilt["right"], [0.1, 0.14 - a * 0.14], atol=1e-12)
 
 
 def test_toes_that_bear_after_landing_are_felt_through_the_felt_ones(walker):

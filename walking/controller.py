@@ -32,6 +32,7 @@ from walking.stabilizer import DcmStabilizer
 __all__ = ["WalkingController"]
 
 _OTHER = {"left": "right", "right": "left"}
+_FRONT = np.array([toe.startswith("f") for toe in TOES])  # front toes (TOES order)
 
 
 def _tilt_matrix(tilt: NDArray) -> NDArray:
@@ -410,12 +411,20 @@ class WalkingController:
         and the trunk. Once all four toes bear on the ground again, the foot's measured
         orientation is the ground's: the held tilt follows it (beyond
         ``retilt_threshold``, with ``retilt_time_constant``), so that the whole-body IK
-        turns the ankle and the trunk stands upright again.
+        turns the ankle and the trunk stands upright again. A foot that bears on a front
+        and a rear toe, not on all four, has the ground's pitch under it but may be
+        rolling about its loaded toes: only its pitch follows. (The front toes of a foot
+        that straddled a rise slide off its corner and the foot turns flat on the lower
+        level; with its fourth toe a few millimetres short of bearing, the held pitch
+        stayed 9.7° nose-up and the whole robot turned forward by as much.)
         """
         p = self.landing_params
-        if not np.all(_loaded_toes(estimate, side)):
-            return
+        loaded = _loaded_toes(estimate, side)
         error = self._measured_tilt(side, estimate, T_plan) - self.tilt[side]
+        if not np.all(loaded):
+            if not (loaded[_FRONT].any() and loaded[~_FRONT].any()):
+                return
+            error[0] = 0.0  # pitch only
         if float(np.max(np.abs(error))) <= p.retilt_threshold:
             return
         a = 1.0 - math.exp(-self.dt / p.retilt_time_constant)

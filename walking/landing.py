@@ -46,7 +46,8 @@ it, and the tilt is unwound during the foot's next swing.
 A toe resting on an edge can slip off it during the stance: the foot turns, and the stiff
 leg and the trunk turn with it. Once all four toes bear again, the stance foot's measured
 orientation is the ground's, and the held tilt follows it (``retilt_threshold``,
-``retilt_time_constant``), so that the whole-body IK stands the trunk up again.
+``retilt_time_constant``), so that the whole-body IK stands the trunk up again; while a
+front and a rear toe bear, its pitch follows.
 """
 
 from __future__ import annotations
