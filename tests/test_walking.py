@@ -352,7 +352,7 @@ def test_crosses_an_unknown_step_up_where_the_flat_walker_falls():
 
 def test_crosses_an_unknown_step_down():
     """Issue 6: -4 cm step 1.175 m ahead: crossed with the foot reaching down (the plan
-    waited), felt within the issue's 5 mm (measured 1.1 mm). Each landing starts at half
+    waited), felt within the issue's 5 mm (measured 1.5 mm). Each landing starts at half
     its 0.4 s single support (start_fraction 0.5), so its log's planned touchdown, the time
     the plan's clock reached it, is 0.2 s later, less up to two control periods (the
     first step at half the swing; placo's rounding of the part's end)."""
