@@ -420,10 +420,11 @@ class WalkingController:
         """
         p = self.landing_params
         loaded = _loaded_toes(estimate, side)
+        all_four = bool(np.all(loaded))
+        if not all_four and not (loaded[_FRONT].any() and loaded[~_FRONT].any()):
+            return
         error = self._measured_tilt(side, estimate, T_plan) - self.tilt[side]
-        if not np.all(loaded):
-            if not (loaded[_FRONT].any() and loaded[~_FRONT].any()):
-                return
+        if not all_four:
             error[0] = 0.0  # pitch only
         if float(np.max(np.abs(error))) <= p.retilt_threshold:
             return
