@@ -34,13 +34,12 @@ def check_counts(parser: argparse.ArgumentParser, args: argparse.Namespace, *nam
 def run_tasks(fn: Callable, tasks: Sequence, workers: int) -> list:
     """``fn(task)`` for every task on ``workers`` processes, progress on stderr.
 
-    Returns the results in completion order.
+    Returns the results in the order of ``tasks``.
     """
-    rows = []
     with ProcessPoolExecutor(workers) as pool:
         futures = [pool.submit(fn, task) for task in tasks]
         for done, future in enumerate(as_completed(futures), 1):
-            rows.append(future.result())
+            future.result()  # an episode's error surfaces as soon as it happens
             print(f"\r{done}/{len(tasks)} episodes", end="", file=sys.stderr, flush=True)
     print(file=sys.stderr)
-    return rows
+    return [future.result() for future in futures]

@@ -158,7 +158,7 @@ def main() -> None:
         for seed in range(args.seed0, args.seed0 + args.episodes)
     ]
     start = time.perf_counter()
-    rows = sorted(run_tasks(episode, tasks, args.workers), key=lambda r: r["seed"])
+    rows = run_tasks(episode, tasks, args.workers)
     reached = [rise for r in rows for rise in r["reached_rises_m"]]
     fallen = [r["fall_edge"]["rise_m"] for r in rows if r["fall_edge"] is not None]
     table = hazard_by_height(reached, fallen, bins)

@@ -121,7 +121,6 @@ def main() -> None:
     ]
     start = time.perf_counter()
     rows = run_tasks(episode, tasks, args.workers)
-    rows.sort(key=lambda r: r["seed"])
     falls = [r for r in rows if r["fell"] and "direction" in r]
     waits = [r for r in falls if (r["landing_waited_s"] or 0.0) > 0.05]
     summary = {

@@ -96,7 +96,6 @@ def main() -> None:
     ]
     start = time.perf_counter()
     rows = run_tasks(episode, tasks, args.workers)
-    rows.sort(key=lambda r: (r["oracle"], r["seed"]))
     summary = {"height_m": args.height, "episodes": args.episodes}
     for oracle, key in ((False, "felt"), (True, "oracle")):
         group = [r for r in rows if r["oracle"] == oracle]

@@ -113,7 +113,6 @@ def main() -> None:
     ]
     start = time.perf_counter()
     rows = run_tasks(episode, tasks, args.workers)
-    rows.sort(key=lambda r: r["seed"])
     summary = {
         "height_m": args.height,
         "landing": args.landing,

@@ -72,11 +72,7 @@ def main() -> None:
         for d in distances(args.positions)
     ]
     start = time.perf_counter()
-    order = {task: i for i, task in enumerate(tasks)}
     rows = run_tasks(episode, tasks, args.workers)
-    rows.sort(
-        key=lambda r: order[(r["terrain"], r["height_m"], r["landing"], r["feet"], r["distance_m"])]
-    )
     groups: dict[tuple, list[dict]] = {}
     for row in rows:
         key = (row["terrain"], row["height_m"], row["landing"], row["feet"])

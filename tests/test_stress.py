@@ -596,3 +596,18 @@ def test_benchmark_counts_exit_with_code_2(benchmarks_on_path, capsys):
         check_counts(parser, argparse.Namespace(episodes=0, workers=2), "episodes", "workers")
     assert exit_info.value.code == 2
     assert "--episodes must be >= 1, got 0" in capsys.readouterr().err
+
+
+def _slower_first(index: int) -> int:
+    """Sleeps longer for the earlier tasks, so that they finish last [s]."""
+    time.sleep(0.2 * (2 - index))
+    return index
+
+
+def test_benchmark_pool_returns_results_in_task_order(benchmarks_on_path, capsys):
+    """The benchmarks' shared pool: results come back in the order of the tasks, not of
+    completion (here the reverse of it), with one progress line per finished task."""
+    from _pool import run_tasks
+
+    assert run_tasks(_slower_first, [0, 1, 2], 2) == [0, 1, 2]
+    assert "3/3 episodes" in capsys.readouterr().err
