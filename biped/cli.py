@@ -1,7 +1,10 @@
 """The ``biped`` command line: ``stand``, ``walk``, ``stress`` and ``model export``.
 
 Every command prints a human summary, or with ``--json`` one JSON object on stdout.
-A user mistake prints one line on stderr and exits 2.
+A user mistake prints one line on stderr and exits 2. Output files (``--video``,
+``--log``) are checked before the simulation runs; if one still cannot be written after
+it, the results are printed all the same, the error follows on stderr, and the exit code
+is 1.
 """
 
 from __future__ import annotations
@@ -17,10 +20,13 @@ import sys  # noqa: E402
 from collections.abc import Sequence  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-from pcfs.clitools import EXIT_USAGE, UsageParser, json_ready  # noqa: E402
+from pcfs.clitools import EXIT_USAGE, UsageParser, check_output_file, json_ready  # noqa: E402
 from pcfs.errors import PcfsError  # noqa: E402
 
 __all__ = ["main"]
+
+#: Exit code of a run whose results were printed but whose output file was not written.
+EXIT_OUTPUT_FAILED = 1
 
 
 class _Progress:
@@ -74,7 +80,7 @@ def _cmd_stand(args: argparse.Namespace) -> int:
         "balance": not args.no_balance,
         **result.metrics(),
     }
-    _write_video(video, out)
+    failures = _write_video(video, out)
     if args.json:
         print(json.dumps(json_ready(out)))
     else:
@@ -88,23 +94,41 @@ def _cmd_stand(args: argparse.Namespace) -> int:
         print(f"real-time factor {result.rtf:.1f}")
         if "video" in out:
             print(f"video: {out['video']}")
-    return 0
+    return _report_failures("stand", failures)
 
 
-def _write_video(video, out: dict) -> None:
-    """Write a recorded video, if any, and add its path to the command's result ``out``."""
-    written = None if video is None else video.write()
+def _report_failures(command: str, failures: list[str]) -> int:
+    """Print the output files that could not be written; the command's exit code."""
+    for failure in failures:
+        print(f"biped {command}: error: {failure}", file=sys.stderr)
+    return EXIT_OUTPUT_FAILED if failures else 0
+
+
+def _write_video(video, out: dict) -> list[str]:
+    """Write a recorded video, if any, and add its path to the command's result ``out``.
+
+    Returns:
+        What could not be written (empty: nothing failed).
+    """
+    if video is None:
+        return []
+    try:
+        written = video.write()
+    except Exception as error:  # noqa: BLE001 - imageio and ffmpeg raise various types
+        return [f"cannot write the video {video.path}: {error}"]
     if written is not None:
         out["video"] = str(written)
+    return []
 
 
 def _video_callback(path: str | None):
     """A frame callback that records a video into ``path`` (None: no callback)."""
-    if not path:
+    checked = check_output_file("--video", path, (".mp4", ".gif"))
+    if checked is None:
         return None
     from biped.video import FrameVideo
 
-    return FrameVideo(Path(path))
+    return FrameVideo(checked)
 
 
 def _cmd_walk(args: argparse.Namespace) -> int:
@@ -129,8 +153,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     landing = LandingParams(mode=args.landing)
     if not args.duration > 0:
         raise BipedError(f"--duration must be > 0, got {args.duration}")
-    if args.log and not args.log.endswith(".npz"):
-        raise BipedError(f"--log must end in .npz: {args.log}")
+    log_path = check_output_file("--log", args.log, (".npz",))
     command = WalkCommand(args.vx, args.vy, args.yaw_rate)
     push = (
         Push(args.push, args.push_direction, args.push_time, args.push_duration)
@@ -164,11 +187,14 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         "seed": args.seed,
         **result.metrics(),
     }
-    _write_video(video, out)
-    if args.log:
-        Path(args.log).parent.mkdir(parents=True, exist_ok=True)
-        np.savez(args.log, **result.log)
-        out["log"] = args.log
+    failures = _write_video(video, out)
+    if log_path is not None:
+        try:
+            np.savez(log_path, **result.log)
+        except OSError as error:
+            failures.append(f"cannot write the log {log_path}: {error}")
+        else:
+            out["log"] = args.log
     if args.json:
         print(json.dumps(json_ready(out)))
     else:
@@ -199,7 +225,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         for key in ("video", "log"):
             if key in out:
                 print(f"{key}: {out[key]}")
-    return 0
+    return _report_failures("walk", failures)
 
 
 def _cmd_export(args: argparse.Namespace) -> int:

@@ -12,7 +12,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from pcfs.clitools import EXIT_USAGE, UsageParser, json_ready
+from pcfs.clitools import EXIT_USAGE, UsageParser, check_output_file, json_ready
 from pcfs.errors import PcfsError
 from pcfs.landing import (
     CONTROLLERS,
@@ -72,6 +72,7 @@ def _foot(args: argparse.Namespace) -> FootParams:
 def _cmd_analyze(args: argparse.Namespace) -> int:
     from pcfs.stability import GroundGrid, analyze
 
+    check_output_file("--plot", args.plot)
     report = analyze(
         _foot(args),
         _gains(args),
@@ -157,6 +158,7 @@ def _scenario(args: argparse.Namespace, **extra: float) -> LandingScenario:
 
 
 def _cmd_land(args: argparse.Namespace) -> int:
+    check_output_file("--plot", args.plot)
     foot = _foot(args)
     ground = GroundParams(args.ground_stiffness, args.ground_damping)
     scenario = _scenario(args, filter_cutoff=args.cutoff)
@@ -197,6 +199,7 @@ def _cmd_drop(args: argparse.Namespace) -> int:
     from pcfs.drop import landing_foot, run_drop
     from pcfs.mujoco_foot import FootModelParams, RigGround
 
+    check_output_file("--plot", args.plot)
     params = FootModelParams()
     rig = RigGround(
         GroundParams(args.ground_stiffness, args.ground_damping),

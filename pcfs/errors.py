@@ -12,6 +12,7 @@ from collections.abc import Iterable
 
 __all__ = [
     "InvalidParameterError",
+    "OutputPathError",
     "PcfsError",
     "UnknownControllerError",
     "check_finite",
@@ -38,6 +39,22 @@ class InvalidParameterError(PcfsError, ValueError):
         self.value = value
         self.requirement = requirement
         super().__init__(f"invalid {name}: {value!r} (must be {requirement})")
+
+
+class OutputPathError(PcfsError, ValueError):
+    """An output file that cannot be written where it was asked for.
+
+    Attributes:
+        option: The command-line option (or argument) that named it (e.g. ``"--plot"``).
+        path: The path as given.
+        reason: Why it cannot be written.
+    """
+
+    def __init__(self, option: str, path: object, reason: str) -> None:
+        self.option = option
+        self.path = path
+        self.reason = reason
+        super().__init__(f"{option} {path}: {reason}")
 
 
 class UnknownControllerError(PcfsError, KeyError):

@@ -101,6 +101,68 @@ def test_walk_bad_input(capsys, argv, fragment):
     assert len(lines) == 1 and fragment in lines[0]
 
 
+def _no_run(*args, **kwargs):
+    raise AssertionError("the simulation ran before its output file was checked")
+
+
+@pytest.mark.parametrize("flag, name", [("--video", "out.mp4"), ("--log", "walk.npz")])
+def test_unwritable_output_fails_before_the_run(tmp_path, capsys, monkeypatch, flag, name):
+    """An output whose folder cannot be made (its parent is a file) is a usage error,
+    reported before the walk is simulated."""
+    import biped.episodes
+
+    monkeypatch.setattr(biped.episodes, "run_walk", _no_run)
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    target = blocker / name
+    assert exit_code(["walk", flag, str(target), "--json"]) == 2
+    lines = [x for x in capsys.readouterr().err.splitlines() if not x.startswith("WARNING")]
+    assert len(lines) == 1 and flag in lines[0] and str(target) in lines[0]
+    assert "is a file, not a folder" in lines[0]
+
+
+def test_output_that_is_a_folder_fails_before_the_run(tmp_path, capsys, monkeypatch):
+    import biped.episodes
+
+    monkeypatch.setattr(biped.episodes, "run_walk", _no_run)
+    folder = tmp_path / "walk.npz"
+    folder.mkdir()
+    assert exit_code(["walk", "--log", str(folder)]) == 2
+    assert "is a folder" in capsys.readouterr().err
+
+
+def test_log_write_failure_after_the_run_keeps_the_results(tmp_path, capsys, monkeypatch):
+    """A log that fails to write after the walk (here a full disk, simulated) still
+    prints the walk's JSON; the error follows on stderr and the exit code is 1."""
+    import numpy as np
+
+    def full_disk(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(np, "savez", full_disk)
+    log = tmp_path / "walk.npz"
+    assert main(["walk", "--duration", "0.3", "--log", str(log), "--json"]) == 1
+    captured = capsys.readouterr()
+    result = json.loads(captured.out)
+    assert result["sim_time_s"] == pytest.approx(0.3, abs=0.01) and "log" not in result
+    assert "No space left on device" in captured.err and str(log) in captured.err
+
+
+def test_video_write_failure_is_reported_not_raised():
+    from biped.cli import _write_video
+
+    class BrokenVideo:
+        path = "/nowhere/out.mp4"
+
+        def write(self):
+            raise BrokenPipeError(32, "Broken pipe")
+
+    out = {}
+    failures = _write_video(BrokenVideo(), out)
+    assert out == {} and len(failures) == 1
+    assert "/nowhere/out.mp4" in failures[0] and "Broken pipe" in failures[0]
+
+
 def test_walk_terrain_landing_keys(capsys):
     """Issue 6 keys: the walking ones plus landings, peak impact, felt-height error and
     force convergence; a step-down course with the PI landing, cut short."""

@@ -159,3 +159,38 @@ def test_console_script_exit_code():
     )
     assert proc.returncode == 2
     assert proc.stderr.strip().endswith("(must be > 0)")
+
+
+@pytest.mark.parametrize("command", [["land", "--h", "0.02"], ["analyze"], ["drop"]])
+def test_unwritable_plot_fails_before_the_run(tmp_path, capsys, monkeypatch, command):
+    """``--plot`` under a file (not a folder) is a usage error, raised before the
+    landing, the analysis or the drop is computed."""
+    import pcfs.cli
+
+    def no_run(*args, **kwargs):
+        raise AssertionError("computed before the plot's path was checked")
+
+    monkeypatch.setattr(pcfs.cli, "simulate_landings", no_run)
+    monkeypatch.setattr("pcfs.stability.analyze", no_run)
+    monkeypatch.setattr("pcfs.drop.run_drop", no_run)
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    target = blocker / "plot.png"
+    assert exit_code([*command, "--plot", str(target)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and str(target) in err and "is a file, not a folder" in err
+
+
+def test_check_output_file(tmp_path):
+    from pcfs.clitools import check_output_file
+    from pcfs.errors import OutputPathError
+
+    assert check_output_file("--log", None) is None
+    nested = tmp_path / "new" / "folder" / "run.npz"
+    assert check_output_file("--log", str(nested), (".npz",)) == nested
+    assert nested.parent.is_dir() and list(nested.parent.iterdir()) == []  # probe removed
+    with pytest.raises(OutputPathError, match=r"must end in \.mp4 or \.gif"):
+        check_output_file("--video", str(tmp_path / "v.avi"), (".mp4", ".gif"))
+    with pytest.raises(OutputPathError, match="is a folder"):
+        check_output_file("--log", str(tmp_path / "new"))
+    assert check_output_file("--video", str(tmp_path / "V.MP4"), (".mp4",)) is not None
