@@ -28,6 +28,8 @@ import numpy as np  # noqa: E402
 from biped.episodes import WalkResult, run_walk  # noqa: E402
 from biped.terrain import Block, Terrain  # noqa: E402
 from biped.video import FrameVideo  # noqa: E402
+from pcfs.clitools import check_output_file  # noqa: E402
+from pcfs.errors import PcfsError  # noqa: E402
 from walking import WalkCommand  # noqa: E402
 from walking.landing import LANDING_MODES  # noqa: E402
 
@@ -75,20 +77,25 @@ def main() -> None:
     parser.add_argument("--no-video", action="store_true", help="skip the video")
     parser.add_argument("--headless", action="store_true", help="never open a window (default)")
     args = parser.parse_args()
-    args.out.mkdir(parents=True, exist_ok=True)
-    video = (
-        None if args.no_video else FrameVideo(args.out / "steps.mp4", fps=10, width=320, height=240)
-    )
-    result = run_walk(
-        WalkCommand(vx=0.2),
-        args.duration,
-        terrain=COURSE,
-        landing=args.landing,
-        frame_callback=video,
-    )
+    try:  # a bad value or an unwritable --out: one line and exit code 2, before the walk
+        plot = check_output_file("--out", args.out / "landings.png")
+        video = (
+            None
+            if args.no_video
+            else FrameVideo(args.out / "steps.mp4", fps=10, width=320, height=240)
+        )
+        result = run_walk(
+            WalkCommand(vx=0.2),
+            args.duration,
+            terrain=COURSE,
+            landing=args.landing,
+            frame_callback=video,
+        )
+    except PcfsError as error:
+        parser.error(str(error))
     for key, value in result.metrics().items():
         print(f"{key:28s} {value}")
-    print(f"plot: {plot_landings(result, args.out / 'landings.png')}")
+    print(f"plot: {plot_landings(result, plot)}")
     if video is not None:
         print(f"video: {video.write()}")
 

@@ -25,6 +25,8 @@ import numpy as np  # noqa: E402
 
 from biped.episodes import run_walk  # noqa: E402
 from biped.video import FrameVideo  # noqa: E402
+from pcfs.clitools import check_output_file  # noqa: E402
+from pcfs.errors import PcfsError  # noqa: E402
 from walking import WalkCommand  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -59,14 +61,19 @@ def main() -> None:
     parser.add_argument("--no-video", action="store_true", help="skip the video")
     parser.add_argument("--headless", action="store_true", help="never open a window (default)")
     args = parser.parse_args()
-    args.out.mkdir(parents=True, exist_ok=True)
-    video = (
-        None if args.no_video else FrameVideo(args.out / "walk.mp4", fps=15, width=320, height=240)
-    )
-    result = run_walk(WalkCommand(vx=args.vx), args.duration, frame_callback=video)
+    try:  # a bad value or an unwritable --out: one line and exit code 2, before the walk
+        plot = check_output_file("--out", args.out / "zmp_com.png")
+        video = (
+            None
+            if args.no_video
+            else FrameVideo(args.out / "walk.mp4", fps=15, width=320, height=240)
+        )
+        result = run_walk(WalkCommand(vx=args.vx), args.duration, frame_callback=video)
+    except PcfsError as error:
+        parser.error(str(error))
     for key, value in result.metrics().items():
         print(f"{key:24s} {value}")
-    print(f"plot: {plot_zmp_com(result.log, args.out / 'zmp_com.png')}")
+    print(f"plot: {plot_zmp_com(result.log, plot)}")
     if video is not None:
         print(f"video: {video.write()}")
 

@@ -10,6 +10,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from pcfs.clitools import check_output_file
+from pcfs.errors import PcfsError
 from pcfs.landing import CONTROLLERS, LandingScenario, make_controller, simulate_landings
 from pcfs.plots import plot_landing
 
@@ -25,7 +27,11 @@ def main() -> None:
         "--headless", action="store_true", help="no window (the plot is always written to a file)"
     )
     args = parser.parse_args()
-    scenario = LandingScenario(h=args.h)
+    try:  # a bad value or an unwritable --out: one line and exit code 2
+        check_output_file("--out", args.out)
+        scenario = LandingScenario(h=args.h)
+    except PcfsError as error:
+        parser.error(str(error))
     for name in CONTROLLERS:
         batch = simulate_landings(make_controller(name), scenario, record=(name == "pi"))
         m = batch.metrics()

@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
@@ -48,3 +50,17 @@ def test_g1_unknown_steps_example(tmp_path):
     line = next(x for x in proc.stdout.splitlines() if x.startswith("max_landing_height_error_m"))
     assert float(line.split()[1]) <= 0.005
     assert (tmp_path / "landings.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize(
+    "script, out",
+    [("pcfs_landing.py", "plot.png"), ("g1_walk_flat.py", "dir"), ("g1_unknown_steps.py", "dir")],
+)
+def test_examples_reject_an_unwritable_out(tmp_path, script, out):
+    """``--out`` under a file (not a folder): one line, exit code 2, no traceback."""
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    proc = _run(script, "--out", str(blocker / out))
+    assert proc.returncode == 2, proc.stderr
+    assert "Traceback" not in proc.stderr and "is a file, not a folder" in proc.stderr
+    assert proc.stderr.strip().splitlines()[-1].startswith(f"{script}: error: --out")
