@@ -7,8 +7,6 @@ fixed here at their unloaded positions.
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 import placo
 from numpy.typing import NDArray
@@ -19,18 +17,13 @@ from biped.g1 import JOINT_NAMES, PcfsFootParams, pcfs_urdf
 __all__ = ["load_placo_robot", "placo_frame", "set_placo_state"]
 
 
-@lru_cache(maxsize=2)
-def _urdf_text(params: PcfsFootParams) -> str:
-    return pcfs_urdf(params)
-
-
 def load_placo_robot(params: PcfsFootParams = PcfsFootParams()) -> placo.HumanoidRobot:
     """A new placo ``HumanoidRobot`` of the G1 with PCFS frames (self-collisions off).
 
     The URDF is handed to placo as text (its mesh paths are absolute), so that no file is
     left behind: each process wrote one to a temporary folder before and never removed it.
     """
-    return placo.HumanoidRobot("", placo.Flags.ignore_collisions, _urdf_text(params))
+    return placo.HumanoidRobot("", placo.Flags.ignore_collisions, pcfs_urdf(params))
 
 
 def placo_frame(robot: placo.HumanoidRobot, name: str) -> NDArray[np.float64]:
