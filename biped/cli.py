@@ -20,7 +20,13 @@ import sys  # noqa: E402
 from collections.abc import Sequence  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-from pcfs.clitools import EXIT_USAGE, UsageParser, check_output_file, json_ready  # noqa: E402
+from pcfs.clitools import (  # noqa: E402
+    EXIT_USAGE,
+    UsageParser,
+    check_output_dir,
+    check_output_file,
+    json_ready,
+)
 from pcfs.errors import PcfsError  # noqa: E402
 
 __all__ = ["main"]
@@ -231,7 +237,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
 def _cmd_export(args: argparse.Namespace) -> int:
     from biped.model import export_model
 
-    files = export_model(Path(args.out))
+    files = export_model(check_output_dir("--out", args.out))
     out = {"out": str(Path(args.out).resolve()), "files": [str(f) for f in files]}
     if args.json:
         print(json.dumps(out))

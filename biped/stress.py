@@ -38,7 +38,7 @@ from pathlib import Path
 from typing import IO, Any, NamedTuple
 
 from biped.errors import BipedError
-from pcfs.clitools import EXIT_USAGE, UsageParser, json_ready
+from pcfs.clitools import EXIT_USAGE, UsageParser, check_output_dir, json_ready
 from pcfs.errors import InvalidParameterError, PcfsError, check_finite
 
 __all__ = [
@@ -898,6 +898,7 @@ def cmd_stress(args: argparse.Namespace) -> int:
         noises=tuple(args.noise),
         duration=args.duration,
     )
+    check_output_dir("--out", args.out)
     bar = _ProgressBar(not args.json)
     try:
         summary = run_campaign(

@@ -12,7 +12,13 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from pcfs.clitools import EXIT_USAGE, UsageParser, check_output_file, json_ready
+from pcfs.clitools import (
+    EXIT_USAGE,
+    UsageParser,
+    check_output_dir,
+    check_output_file,
+    json_ready,
+)
 from pcfs.errors import PcfsError
 from pcfs.landing import (
     CONTROLLERS,
@@ -256,8 +262,9 @@ def _cmd_paper(args: argparse.Namespace) -> int:
         if not args.json:
             print(message, file=sys.stderr, flush=True)
 
+    out = check_output_dir("--out", args.out)
     summary = run_paper(
-        Path(args.out),
+        out,
         _foot(args),
         _gains(args),
         GroundParams(args.ground_stiffness, args.ground_damping),

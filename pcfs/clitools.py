@@ -10,7 +10,7 @@ from typing import NoReturn
 
 from pcfs.errors import OutputPathError
 
-__all__ = ["EXIT_USAGE", "UsageParser", "check_output_file", "json_ready"]
+__all__ = ["EXIT_USAGE", "UsageParser", "check_output_dir", "check_output_file", "json_ready"]
 
 #: Exit code of a user mistake (bad value, unknown name).
 EXIT_USAGE = 2
@@ -60,16 +60,41 @@ def check_output_file(
         raise OutputPathError(option, path, f"must end in {' or '.join(suffixes)}")
     if out.is_dir():
         raise OutputPathError(option, path, "is a folder, not a file")
-    for folder in (out.parent, *out.parent.parents):
-        if folder.exists():
-            if not folder.is_dir():
-                raise OutputPathError(option, path, f"{folder} is a file, not a folder")
+    _check_folder(option, path, out.parent)
+    return out
+
+
+def check_output_dir(option: str, path: str | Path) -> Path:
+    """Check, before a long run, that an output folder can be written; returns its path.
+
+    The folder is created if missing, and a temporary file is created in it and removed.
+
+    Args:
+        option: The option that named the folder, for the message (``"--out"``).
+        path: The folder.
+
+    Raises:
+        OutputPathError: a path that is a file, a parent that is a file, or a folder that
+            cannot be created or written.
+    """
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise OutputPathError(option, path, "is a file, not a folder")
+    _check_folder(option, path, out)
+    return out
+
+
+def _check_folder(option: str, path: str | Path, folder: Path) -> None:
+    """Raise :class:`OutputPathError` unless ``folder`` can be created and written in."""
+    for parent in (folder, *folder.parents):
+        if parent.exists():
+            if not parent.is_dir():
+                raise OutputPathError(option, path, f"{parent} is a file, not a folder")
             break
     try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=out.parent):
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
             pass
     except OSError as error:
         reason = error.strerror or str(error)
-        raise OutputPathError(option, path, f"cannot write in {out.parent} ({reason})") from None
-    return out
+        raise OutputPathError(option, path, f"cannot write in {folder} ({reason})") from None

@@ -42,7 +42,7 @@ class InvalidParameterError(PcfsError, ValueError):
 
 
 class OutputPathError(PcfsError, ValueError):
-    """An output file that cannot be written where it was asked for.
+    """An output file or folder that cannot be written where it was asked for.
 
     Attributes:
         option: The command-line option (or argument) that named it (e.g. ``"--plot"``).

@@ -185,6 +185,16 @@ def test_walk_terrain_landing_keys(capsys):
     assert out["landings"] >= 2 and out["peak_impact_N"] > 0
 
 
+def test_model_export_out_under_a_file(tmp_path, capsys):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    assert main(["model", "export", "--out", str(blocker / "g1")]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert (
+        line.startswith("biped model: error: --out ") and "a_file is a file, not a folder" in line
+    )
+
+
 def test_model_export_json(tmp_path, capsys):
     assert main(["model", "export", "--out", str(tmp_path), "--json"]) == 0
     result = json.loads(capsys.readouterr().out)

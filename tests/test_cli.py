@@ -194,3 +194,32 @@ def test_check_output_file(tmp_path):
     with pytest.raises(OutputPathError, match="is a folder"):
         check_output_file("--log", str(tmp_path / "new"))
     assert check_output_file("--video", str(tmp_path / "V.MP4"), (".mp4",)) is not None
+
+
+def test_check_output_dir(tmp_path):
+    from pcfs.clitools import check_output_dir
+    from pcfs.errors import OutputPathError
+
+    nested = tmp_path / "new" / "folder"
+    assert check_output_dir("--out", str(nested)) == nested
+    assert nested.is_dir() and list(nested.iterdir()) == []  # made, probe removed
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    with pytest.raises(OutputPathError, match=r"^--out .*a_file: is a file, not a folder$"):
+        check_output_dir("--out", str(blocker))
+    with pytest.raises(OutputPathError, match=r"a_file is a file, not a folder$"):
+        check_output_dir("--out", str(blocker / "x" / "y"))
+
+
+def test_paper_out_under_a_file_fails_before_the_run(tmp_path, capsys, monkeypatch):
+    def no_run(*args, **kwargs):
+        raise AssertionError("computed before --out was checked")
+
+    monkeypatch.setattr("pcfs.paper.run_paper", no_run)
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    target = blocker / "paper"
+    assert exit_code(["paper", "--out", str(target)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"--out {target}" in err
+    assert "a_file is a file, not a folder" in err

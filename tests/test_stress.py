@@ -397,6 +397,15 @@ def test_cli_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, fragment):
     assert not (tmp_path / RESULTS_FILE).exists()
 
 
+def test_cli_out_that_is_a_file_is_one_line_and_exit_2(tmp_path, capsys):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    argv = ["--heights", "0.02", "--out", str(blocker)]
+    assert main_for_tests(argv, episode_fn=always_dies_episode) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert line == f"biped stress: error: --out {blocker}: is a file, not a folder"
+
+
 def test_cli_bad_scheduler_is_one_line_and_exit_2(tmp_path, capsys):
     argv = ["--heights", "0.02", "--scheduler", "nonsense", "--out", str(tmp_path)]
     assert main_for_tests(argv, episode_fn=fake_episode) == 2
