@@ -145,7 +145,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     from biped.episodes import run_walk
     from biped.errors import BipedError
     from biped.sim import Push
-    from biped.terrain import make_terrain
+    from biped.terrain import DEFAULT_RUNS, make_terrain
     from walking import WalkCommand
     from walking.landing import LandingParams
 
@@ -155,6 +155,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         seed=args.seed,
         angle=math.radians(args.angle),
         stiffness=args.stiffness,
+        run=args.run,
     )
     landing = LandingParams(mode=args.landing)
     if not args.duration > 0:
@@ -186,6 +187,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         "height_m": args.height,
         "slope_deg": args.angle if args.terrain == "slope" else None,
         "soft_stiffness_N_per_m": args.stiffness if args.terrain == "soft" else None,
+        "run_m": DEFAULT_RUNS.get(args.terrain) if args.run is None else args.run,
         "noise": args.noise,
         "vx": args.vx,
         "vy": args.vy,
@@ -276,6 +278,11 @@ def build_parser() -> argparse.ArgumentParser:
         default=0.04,
         help="step height; largest foothold difference (random-steps); rise (slope); "
         "soft plates above their platform (soft) [m]",
+    )
+    p.add_argument(
+        "--run",
+        type=float,
+        help="length of each stair (0.3), random-steps foothold (0.25) or soft plate (0.25) [m]",
     )
     p.add_argument("--angle", type=float, default=10.0, help="slope angle [deg]")
     p.add_argument("--stiffness", type=float, default=2.0e4, help="soft ground K_g per plate [N/m]")

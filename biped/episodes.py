@@ -473,6 +473,7 @@ def run_course(
     duration: float | None = None,
     vx: float = 0.2,
     distance: float | None = None,
+    run: float | None = None,
     **kwargs,
 ) -> WalkResult:
     """Walk a named terrain course at ``vx`` until its goal (the episode of ``biped stress``).
@@ -487,13 +488,14 @@ def run_course(
         duration: Time limit [s]; default: long enough to reach the goal at 60 % of ``vx``.
         vx: Forward speed command [m/s].
         distance: Where the terrain starts [m] (default: :func:`make_terrain`'s).
+        run: Length of each stair, foothold or soft plate [m] (default: the terrain's).
         **kwargs: Passed on to :func:`run_walk`.
     """
     from biped.terrain import make_terrain
     from walking import WalkCommand
 
     options = {} if distance is None else {"distance": distance}
-    course = make_terrain(terrain, height=height, seed=seed, **options)
+    course = make_terrain(terrain, height=height, seed=seed, run=run, **options)
     if duration is None:
         goal = course.goal_x if course.goal_x is not None else 3.0
         duration = 1.0 + goal / (0.6 * vx)

@@ -99,13 +99,19 @@ class Condition:
     landing: str  # one of LANDINGS
     feet: str  # one of FEET
     noise: float  # sensor noise scale passed to run_course [-]
+    run: float | None = None  # stair / foothold / soft plate length [m]; None: the default
 
     def key(self) -> str:
-        """A stable text key (floats by ``repr``, so a JSON round trip keeps it)."""
-        return (
+        """A stable text key (floats by ``repr``, so a JSON round trip keeps it).
+
+        A condition on the terrain's default run keeps the key it had before runs were
+        a campaign option, so older results files resume.
+        """
+        key = (
             f"terrain={self.terrain};height_m={float(self.height)!r};landing={self.landing};"
             f"feet={self.feet};noise={float(self.noise)!r}"
         )
+        return key if self.run is None else f"{key};run_m={float(self.run)!r}"
 
     def fields(self) -> dict[str, object]:
         """The condition as the JSON fields of a results row or summary entry."""
@@ -115,6 +121,7 @@ class Condition:
             "landing": self.landing,
             "feet": self.feet,
             "noise": float(self.noise),
+            "run_m": None if self.run is None else float(self.run),
         }
 
     @classmethod
@@ -126,6 +133,7 @@ class Condition:
             landing=str(row["landing"]),
             feet=str(row["feet"]),
             noise=float(row["noise"]),
+            run=None if row.get("run_m") is None else float(row["run_m"]),
         )
 
 
@@ -173,9 +181,10 @@ class CampaignSpec:
     feet: tuple[str, ...] = ("pcfs",)
     noises: tuple[float, ...] = (0.0,)  # sensor noise levels (see Condition.noise)
     duration: float | None = None  # simulated time per episode [s]; None: run_course's
+    run: float | None = None  # stair / foothold / soft plate length [m]; None: each default
 
     def __post_init__(self) -> None:
-        from biped.terrain import TERRAINS
+        from biped.terrain import DEFAULT_RUNS, RUN_RANGE, TERRAINS
 
         set_ = object.__setattr__  # frozen: normalise the fields once, here
         set_(self, "terrains", _check_names("terrain", self.terrains, TERRAINS))
@@ -192,11 +201,29 @@ class CampaignSpec:
             if duration <= 0.0:
                 raise InvalidParameterError("duration [s]", duration, "> 0")
             set_(self, "duration", duration)
+        if self.run is not None:
+            run = check_finite("run [m]", self.run)
+            if not RUN_RANGE[0] <= run <= RUN_RANGE[1]:
+                raise InvalidParameterError(
+                    "run [m]", run, f"in [{RUN_RANGE[0]:g}, {RUN_RANGE[1]:g}]"
+                )
+            if not set(self.terrains) & set(DEFAULT_RUNS):
+                raise InvalidParameterError(
+                    "run [m]", run, f"left out: only {', '.join(DEFAULT_RUNS)} have one"
+                )
+            set_(self, "run", run)
 
     def conditions(self) -> list[Condition]:
-        """The grid, terrain outermost and noise innermost."""
+        """The grid, terrain outermost and noise innermost.
+
+        ``run`` goes to the terrains that have one (:data:`biped.terrain.DEFAULT_RUNS`).
+        """
+        from biped.terrain import DEFAULT_RUNS
+
         grid = itertools.product(self.terrains, self.heights, self.landings, self.feet, self.noises)
-        return [Condition(*cell) for cell in grid]
+        return [
+            Condition(*cell, run=self.run if cell[0] in DEFAULT_RUNS else None) for cell in grid
+        ]
 
     def tasks(self) -> list[tuple[Condition, int]]:
         """Every (condition, seed) of the campaign."""
@@ -250,6 +277,7 @@ def run_episode(condition: Condition, seed: int, duration: float | None) -> Epis
         feet=condition.feet,
         noise=condition.noise,
         duration=duration,
+        run=condition.run,
     )
     return classify(result)
 
@@ -505,7 +533,13 @@ def summarize(
 
 
 def _sort_key(c: Condition) -> tuple:
-    return (c.terrain, c.height, c.landing, c.feet, c.noise)
+    return (c.terrain, -1.0 if c.run is None else c.run, c.height, c.landing, c.feet, c.noise)
+
+
+def _label(entry: Mapping[str, Any]) -> str:
+    """A summary entry's terrain, with its run if it has one (old entries have none)."""
+    run = entry.get("run_m")
+    return entry["terrain"] if run is None else f"{entry['terrain']}, run {run:g} m"
 
 
 def _markdown_table(entries: Sequence[Mapping[str, Any]]) -> str:
@@ -525,7 +559,7 @@ def _markdown_table(entries: Sequence[Mapping[str, Any]]) -> str:
         impact = "–" if e["median_peak_impact_N"] is None else f"{e['median_peak_impact_N']:.1f}"
         causes = ", ".join(f"{k} {v}" for k, v in e["failure_causes"].items()) or "–"
         lines.append(
-            f"| {e['terrain']} | {100 * e['height_m']:g} | {e['landing']} | {e['feet']} "
+            f"| {_label(e)} | {100 * e['height_m']:g} | {e['landing']} | {e['feet']} "
             f"| {e['noise']:g} | {e['episodes']} | {e['successes']} | {rate} | {ci} "
             f"| {impact} | {causes} |"
         )
@@ -536,13 +570,13 @@ def _plot(entries: Sequence[Mapping[str, Any]], path: Path) -> Path:
     """Success rate against step height with Wilson bars, a line per landing/feet/noise."""
     from matplotlib.figure import Figure  # no pyplot: no global backend to switch
 
-    terrains = list(dict.fromkeys(e["terrain"] for e in entries)) or ["(no episodes)"]
+    terrains = list(dict.fromkeys(_label(e) for e in entries)) or ["(no episodes)"]
     fig = Figure(figsize=(5.6 * len(terrains), 4.2), layout="constrained")
     axes = fig.subplots(1, len(terrains), squeeze=False)[0]
     for ax, terrain in zip(axes, terrains, strict=True):
         lines: dict[tuple, list[Mapping[str, Any]]] = {}
         for e in entries:
-            if e["terrain"] == terrain and e["episodes"]:
+            if _label(e) == terrain and e["episodes"]:
                 lines.setdefault((e["landing"], e["feet"], e["noise"]), []).append(e)
         heights = sorted({100 * e["height_m"] for group in lines.values() for e in group})
         gap = min((b - a for a, b in itertools.pairwise(heights)), default=1.0)
@@ -876,6 +910,12 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     where.add_argument("--scheduler", metavar="ADDRESS", help="existing dask scheduler")
     p.add_argument("--duration", type=float, help="simulated time per episode [s]")
+    p.add_argument(
+        "--run",
+        type=float,
+        help="length of each stair, random-steps foothold or soft plate [m] (default: "
+        "0.3, 0.25, 0.25)",
+    )
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--resume", action="store_true", help="run only the episodes missing from DIR")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
@@ -897,6 +937,7 @@ def cmd_stress(args: argparse.Namespace) -> int:
         feet=tuple(args.feet),
         noises=tuple(args.noise),
         duration=args.duration,
+        run=args.run,
     )
     check_output_dir("--out", args.out)
     bar = _ProgressBar(not args.json)

@@ -18,7 +18,7 @@ import numpy as np
 
 from pcfs.errors import InvalidParameterError, check_finite, check_non_negative, check_positive
 
-__all__ = ["TERRAINS", "Block", "Ramp", "SoftPatch", "Terrain", "make_terrain"]
+__all__ = ["DEFAULT_RUNS", "TERRAINS", "Block", "Ramp", "SoftPatch", "Terrain", "make_terrain"]
 
 #: Half-width of every terrain block across the walking direction [m].
 HALF_WIDTH = 1.0
@@ -150,6 +150,11 @@ class Terrain:
 
 #: Walking past the last change of the ground by this much counts as crossing it [m].
 GOAL_MARGIN = 1.0
+#: The terrains made of pieces along x, and each one's default piece length [m]: a stair's
+#: run, a random-steps foothold's length, a soft plate's length.
+DEFAULT_RUNS = {"stairs": 0.3, "random-steps": 0.25, "soft": 0.25}
+#: The range of piece lengths :func:`make_terrain` accepts [m].
+RUN_RANGE = (0.05, 2.0)
 
 
 def _flat(**_: float) -> Terrain:
@@ -182,7 +187,7 @@ def _soft(
     distance: float,
     stiffness: float = 2.0e4,
     damping: float = 200.0,
-    run: float = 0.25,
+    run: float = DEFAULT_RUNS["soft"],
     length: float = 2.0,
     **_: float,
 ) -> Terrain:
@@ -202,7 +207,11 @@ def _soft(
 
 
 def _stairs(
-    height: float, distance: float, run: float = 0.3, count: int = 5, **_: float
+    height: float,
+    distance: float,
+    run: float = DEFAULT_RUNS["stairs"],
+    count: int = 5,
+    **_: float,
 ) -> Terrain:
     blocks = tuple(
         Block(distance + i * run, distance + 20.0, (i + 1) * height) for i in range(int(count))
@@ -214,7 +223,7 @@ def _random_steps(
     height: float,
     distance: float,
     seed: int = 0,
-    run: float = 0.25,
+    run: float = DEFAULT_RUNS["random-steps"],
     length: float = 5.0,
     **_: float,
 ) -> Terrain:
@@ -254,6 +263,7 @@ def make_terrain(
     angle: float = math.radians(10.0),
     stiffness: float = 2.0e4,
     damping: float = 200.0,
+    run: float | None = None,
 ) -> Terrain:
     """A named terrain.
 
@@ -266,6 +276,13 @@ def make_terrain(
         angle: Slope angle [rad].
         stiffness: Soft ground K_g, per plate [N/m].
         damping: Soft ground C_g, per plate [N s/m].
+        run: Length along x of each stair, foothold or soft plate [m], in
+            :data:`RUN_RANGE`; None: the terrain's :data:`DEFAULT_RUNS` entry. Only for
+            the terrains of :data:`DEFAULT_RUNS`.
+
+    Raises:
+        InvalidParameterError: An unknown name or a value out of its range (the message
+            names it), or a ``run`` for a terrain without pieces.
     """
     if name not in TERRAINS:
         raise InvalidParameterError("terrain", name, f"one of {', '.join(TERRAINS)}")
@@ -275,6 +292,16 @@ def make_terrain(
         raise InvalidParameterError("slope angle [deg]", math.degrees(angle), "in (0, 30)")
     check_positive("soft ground stiffness [N/m]", check_finite("stiffness", stiffness))
     check_non_negative("soft ground damping [N s/m]", damping)
+    options = {}
+    if run is not None:
+        if name not in DEFAULT_RUNS:
+            raise InvalidParameterError(
+                "run [m]", run, f"left out: only {', '.join(DEFAULT_RUNS)} have one"
+            )
+        low, high = RUN_RANGE
+        if not low <= check_finite("run [m]", run) <= high:
+            raise InvalidParameterError("run [m]", run, f"in [{low:g}, {high:g}]")
+        options["run"] = float(run)
     return TERRAINS[name](
         height=height,
         distance=distance,
@@ -282,4 +309,5 @@ def make_terrain(
         angle=angle,
         stiffness=stiffness,
         damping=damping,
+        **options,
     )

@@ -152,6 +152,50 @@ def test_grid_and_keys():
     assert Condition.from_fields(json.loads(json.dumps(c.fields()))).key() == c.key()
 
 
+def test_run_keys_and_conditions():
+    """A campaign without ``run`` keeps the keys of the results files written before runs
+    were an option (so they resume); a ``run`` goes to the terrains that have one."""
+    old = Condition("random-steps", 0.04, "pi", "pcfs", 0.0)
+    assert old.key() == "terrain=random-steps;height_m=0.04;landing=pi;feet=pcfs;noise=0.0"
+    legacy_row = {"terrain": "random-steps", "height_m": 0.04, "landing": "pi"}
+    legacy_row |= {"feet": "pcfs", "noise": 0.0}  # a row written without run_m
+    assert Condition.from_fields(legacy_row).key() == old.key()
+    spec = CampaignSpec(heights=(0.04,), terrains=("flat", "random-steps"), run=0.35)
+    flat, field = spec.conditions()
+    assert flat.run is None and field.run == 0.35
+    assert field.key() == old.key() + ";run_m=0.35"
+    assert Condition.from_fields(json.loads(json.dumps(field.fields()))) == field
+
+
+def test_run_episode_passes_the_run_on(monkeypatch):
+    import biped.episodes
+    from biped.stress import run_episode
+
+    calls = []
+
+    def fake_course(terrain, height, seed, **kwargs):
+        calls.append((terrain, height, seed, kwargs["run"]))
+        raise RuntimeError("stop here")
+
+    monkeypatch.setattr(biped.episodes, "run_course", fake_course)
+    with pytest.raises(RuntimeError, match="stop here"):
+        run_episode(Condition("stairs", 0.03, "pi", "pcfs", 0.0, run=0.4), 7, None)
+    with pytest.raises(RuntimeError, match="stop here"):
+        run_episode(Condition("stairs", 0.03, "pi", "pcfs", 0.0), 7, None)
+    assert calls == [("stairs", 0.03, 7, 0.4), ("stairs", 0.03, 7, None)]
+
+
+def test_cli_run_reaches_the_conditions_and_the_table(tmp_path, capsys):
+    argv = ["--heights", "0.02", "--episodes", "2", "--workers", "1", "--run", "0.35"]
+    assert main_for_tests([*argv, "--out", str(tmp_path)], episode_fn=fake_episode) == 0
+    out = capsys.readouterr().out
+    assert "| random-steps, run 0.35 m | 2 | pi |" in out
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert [e["run_m"] for e in summary["conditions"]] == [0.35]
+    rows = load_results(tmp_path / RESULTS_FILE)
+    assert [r["run_m"] for r in rows] == [0.35, 0.35]
+
+
 @pytest.mark.parametrize(
     "kwargs, fragment",
     [
@@ -164,6 +208,9 @@ def test_grid_and_keys():
         ({"heights": (0.01,), "terrains": ("lava",)}, "lava"),
         ({"heights": (0.01, 0.01)}, "distinct"),
         ({"heights": (0.01,), "duration": 0.0}, "duration"),
+        ({"heights": (0.01,), "run": 0.01}, "0.01"),
+        ({"heights": (0.01,), "run": float("inf")}, "inf"),
+        ({"heights": (0.01,), "terrains": ("flat", "step-up"), "run": 0.3}, "only stairs"),
     ],
 )
 def test_spec_names_the_bad_value(kwargs, fragment):

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from biped.model import compile_scene
-from biped.terrain import TERRAINS, make_terrain
+from biped.terrain import DEFAULT_RUNS, RUN_RANGE, TERRAINS, make_terrain
 from pcfs.errors import InvalidParameterError
 from pcfs.mujoco_foot import warning_counts
 
@@ -35,6 +35,44 @@ def test_random_steps_are_seeded_and_bounded():
     # foothold's, and the blocks tile the course without gaps.
     assert a.height_at(a.goal_x) == pytest.approx(a.blocks[-2].height)
     assert all(b0.x1 == pytest.approx(b1.x0) for b0, b1 in itertools.pairwise(a.blocks))
+
+
+def test_run_sets_the_length_of_each_piece():
+    """``run`` is each stair's run, each foothold's and each soft plate's length; left
+    out, it is the terrain's default (the figures of the README were walked on those)."""
+    assert DEFAULT_RUNS == {"stairs": 0.3, "random-steps": 0.25, "soft": 0.25}
+    for name, default in DEFAULT_RUNS.items():
+        for run, expected in ((None, default), (0.4, 0.4)):
+            terrain = make_terrain(name, 0.04, distance=1.0, seed=2, run=run)
+            pieces = terrain.soft if name == "soft" else terrain.blocks
+            if name == "random-steps":
+                pieces = pieces[:-1]  # the last block is the ground beyond the field
+            if name == "soft":
+                assert len(pieces) == round(2.0 / expected)  # 2 m of plates
+            lengths = [piece.x1 - piece.x0 for piece in pieces]
+            if name == "stairs":  # each stair's block runs on: the runs are the offsets
+                lengths = [b.x0 - a.x0 for a, b in itertools.pairwise(pieces)]
+            assert np.allclose(lengths, expected, atol=1e-12), (name, run)
+    # The same seed gives the same heights, whatever the run.
+    a = make_terrain("random-steps", 0.04, seed=5)
+    b = make_terrain("random-steps", 0.04, seed=5, run=0.5)
+    n = len(b.blocks) - 1
+    assert [x.height for x in a.blocks[:n]] == [x.height for x in b.blocks[:n]]
+
+
+@pytest.mark.parametrize(
+    "name, run, fragment",
+    [
+        ("random-steps", RUN_RANGE[0] / 2, "0.025"),
+        ("stairs", RUN_RANGE[1] + 1.0, "3.0"),
+        ("soft", float("nan"), "nan"),
+        ("step-up", 0.3, "only stairs, random-steps, soft"),
+    ],
+)
+def test_bad_run_names_the_value(name, run, fragment):
+    with pytest.raises(InvalidParameterError, match="run") as error:
+        make_terrain(name, 0.04, run=run)
+    assert fragment in str(error.value)
 
 
 @pytest.mark.parametrize("name", sorted(TERRAINS))
