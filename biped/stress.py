@@ -184,7 +184,7 @@ class CampaignSpec:
     run: float | None = None  # stair / foothold / soft plate length [m]; None: each default
 
     def __post_init__(self) -> None:
-        from biped.terrain import DEFAULT_RUNS, RUN_RANGE, TERRAINS
+        from biped.terrain import DEFAULT_RUNS, TERRAINS, check_run
 
         set_ = object.__setattr__  # frozen: normalise the fields once, here
         set_(self, "terrains", _check_names("terrain", self.terrains, TERRAINS))
@@ -202,11 +202,7 @@ class CampaignSpec:
                 raise InvalidParameterError("duration [s]", duration, "> 0")
             set_(self, "duration", duration)
         if self.run is not None:
-            run = check_finite("run [m]", self.run)
-            if not RUN_RANGE[0] <= run <= RUN_RANGE[1]:
-                raise InvalidParameterError(
-                    "run [m]", run, f"in [{RUN_RANGE[0]:g}, {RUN_RANGE[1]:g}]"
-                )
+            run = check_run(self.run)
             if not set(self.terrains) & set(DEFAULT_RUNS):
                 raise InvalidParameterError(
                     "run [m]", run, f"left out: only {', '.join(DEFAULT_RUNS)} have one"

@@ -18,7 +18,17 @@ import numpy as np
 
 from pcfs.errors import InvalidParameterError, check_finite, check_non_negative, check_positive
 
-__all__ = ["DEFAULT_RUNS", "TERRAINS", "Block", "Ramp", "SoftPatch", "Terrain", "make_terrain"]
+__all__ = [
+    "DEFAULT_RUNS",
+    "RUN_RANGE",
+    "TERRAINS",
+    "Block",
+    "Ramp",
+    "SoftPatch",
+    "Terrain",
+    "check_run",
+    "make_terrain",
+]
 
 #: Half-width of every terrain block across the walking direction [m].
 HALF_WIDTH = 1.0
@@ -155,6 +165,18 @@ GOAL_MARGIN = 1.0
 DEFAULT_RUNS = {"stairs": 0.3, "random-steps": 0.25, "soft": 0.25}
 #: The range of piece lengths :func:`make_terrain` accepts [m].
 RUN_RANGE = (0.05, 2.0)
+
+
+def check_run(run: float) -> float:
+    """``run`` as a float, if it is a piece length in :data:`RUN_RANGE` [m].
+
+    Raises:
+        InvalidParameterError: A length that is not finite or out of the range.
+    """
+    low, high = RUN_RANGE
+    if not low <= check_finite("run [m]", run) <= high:
+        raise InvalidParameterError("run [m]", run, f"in [{low:g}, {high:g}]")
+    return float(run)
 
 
 def _flat(**_: float) -> Terrain:
@@ -298,10 +320,7 @@ def make_terrain(
             raise InvalidParameterError(
                 "run [m]", run, f"left out: only {', '.join(DEFAULT_RUNS)} have one"
             )
-        low, high = RUN_RANGE
-        if not low <= check_finite("run [m]", run) <= high:
-            raise InvalidParameterError("run [m]", run, f"in [{low:g}, {high:g}]")
-        options["run"] = float(run)
+        options["run"] = check_run(run)
     return TERRAINS[name](
         height=height,
         distance=distance,
