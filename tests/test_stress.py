@@ -595,6 +595,27 @@ def test_edge_hazard_bookkeeping(benchmarks_on_path):
     assert bench.hazard_by_height([], [], [0.01])[0]["risk"] is None
 
 
+def test_foothold_length_bookkeeping(benchmarks_on_path):
+    """benchmarks/bench_foothold_length.py: a field's edges are counted on the field of
+    that length (longer footholds, fewer edges; the count of bench_edge_hazard's edges),
+    and a crossing rate p over n edges is a risk of 1 - p^(1/n) per edge."""
+    import bench_edge_hazard
+    import bench_foothold_length as bench
+
+    from biped.terrain import make_terrain
+
+    counts = {}
+    for run in (0.25, 0.5):
+        field = make_terrain("random-steps", 0.04, seed=3, run=run)
+        counts[run] = bench.edges(0.04, run, 3)
+        assert counts[run] == len(bench_edge_hazard.terrain_edges(field))
+        assert 0.5 * (len(field.blocks) - 1) <= counts[run] <= len(field.blocks) - 1
+    assert counts[0.5] < counts[0.25]
+    assert bench.risk_per_edge(5, 20, 2.0) == pytest.approx(0.5, abs=1e-12)
+    assert bench.risk_per_edge(20, 20, 20.0) == pytest.approx(0.0, abs=1e-12)
+    assert bench.risk_per_edge(0, 20, 20.0) is None
+
+
 def test_landing_wait_classification(benchmarks_on_path):
     """benchmarks/bench_landing_waits.py: a landing-log row's wait, from its trace (5 ms
     steps, planned touchdown at 0.1 s): searched when F_r rose above zero within the wait,
