@@ -366,6 +366,20 @@ def test_crosses_an_unknown_step_down():
     assert lead and all(0.2 - 2 * 0.005 - 1e-9 <= x <= 0.2 + 1e-9 for x in lead)
 
 
+def test_climbs_unknown_two_centimetre_stairs():
+    """Issue 6's stairs: five unknown 2 cm rises, 0.3 m runs, from 1.175 m ahead. The PI
+    landing climbs them and feels every landing within the issue's 5 mm (measured 0.5 mm,
+    37 landings); the flat-ground walker trips on them and falls (measured at 8.5 s). At
+    4 cm the PI walker falls on the third stair (README, stretch cases)."""
+    from biped.episodes import run_course
+
+    pi = run_course("stairs", 0.02, landing="pi")
+    off = run_course("stairs", 0.02, landing="off")
+    assert pi.crossed and not pi.fell and pi.landings >= 20
+    assert pi.max_landing_height_error_m <= 0.005
+    assert off.fell and not off.crossed
+
+
 def _stance_estimate(forces, z, pitch: float = 0.0):
     """A stand-in estimate of the right foot: toe loads [N], contact heights [m], pitch."""
     from types import SimpleNamespace
