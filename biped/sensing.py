@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 
 from biped.errors import BipedError
 from biped.g1 import FOOT_SIDES, JOINT_NAMES, TOES
+from pcfs.errors import check_seed
 
 __all__ = ["SensorNoise", "SensorReader", "Snapshot"]
 
@@ -78,7 +79,7 @@ class SensorReader:
         self, model: mujoco.MjModel, noise: SensorNoise | None = None, seed: int = 0
     ) -> None:
         self.noise = None if noise is None or noise.scale == 0.0 else noise
-        self._rng = np.random.default_rng(seed)
+        self._rng = np.random.default_rng(check_seed("sensor noise seed", seed))
 
         def span(name: str) -> slice:
             sensor = model.sensor(name)

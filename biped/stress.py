@@ -184,11 +184,14 @@ class CampaignSpec:
     run: float | None = None  # stair / foothold / soft plate length [m]; None: each default
 
     def __post_init__(self) -> None:
-        from biped.terrain import DEFAULT_RUNS, TERRAINS, check_run
+        from biped.terrain import DEFAULT_RUNS, MAX_HEIGHT, TERRAINS, check_run
 
         set_ = object.__setattr__  # frozen: normalise the fields once, here
         set_(self, "terrains", _check_names("terrain", self.terrains, TERRAINS))
         set_(self, "heights", _check_levels("step height [m]", self.heights))
+        for height in self.heights:
+            if height > MAX_HEIGHT:
+                raise InvalidParameterError("step height [m]", height, f"<= {MAX_HEIGHT:g}")
         set_(self, "landings", _check_names("landing", self.landings, LANDINGS))
         set_(self, "feet", _check_names("feet", self.feet, FEET))
         set_(self, "noises", _check_levels("noise", self.noises))

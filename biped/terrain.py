@@ -16,10 +16,17 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from pcfs.errors import InvalidParameterError, check_finite, check_non_negative, check_positive
+from pcfs.errors import (
+    InvalidParameterError,
+    check_finite,
+    check_non_negative,
+    check_positive,
+    check_seed,
+)
 
 __all__ = [
     "DEFAULT_RUNS",
+    "MAX_HEIGHT",
     "RUN_RANGE",
     "TERRAINS",
     "Block",
@@ -163,6 +170,9 @@ GOAL_MARGIN = 1.0
 #: The terrains made of pieces along x, and each one's default piece length [m]: a stair's
 #: run, a random-steps foothold's length, a soft plate's length.
 DEFAULT_RUNS = {"stairs": 0.3, "random-steps": 0.25, "soft": 0.25}
+#: The highest step, foothold difference or rise :func:`make_terrain` accepts [m] (the
+#: G1's legs are about 0.6 m long).
+MAX_HEIGHT = 1.0
 #: The range of piece lengths :func:`make_terrain` accepts [m].
 RUN_RANGE = (0.05, 2.0)
 
@@ -292,9 +302,10 @@ def make_terrain(
     Args:
         name: One of :data:`TERRAINS`.
         height: Step height, or the largest difference between neighbouring footholds, or
-            the rise of a slope, or how far soft plates stand above their platform [m].
+            the rise of a slope, or how far soft plates stand above their platform [m],
+            at most :data:`MAX_HEIGHT`.
         distance: Where the terrain starts, ahead of the robot [m].
-        seed: Seed of the random terrains.
+        seed: Seed of the random terrains (an integer >= 0).
         angle: Slope angle [rad].
         stiffness: Soft ground K_g, per plate [N/m].
         damping: Soft ground C_g, per plate [N s/m].
@@ -308,7 +319,9 @@ def make_terrain(
     """
     if name not in TERRAINS:
         raise InvalidParameterError("terrain", name, f"one of {', '.join(TERRAINS)}")
-    check_non_negative("terrain height [m]", height)
+    if check_non_negative("terrain height [m]", height) > MAX_HEIGHT:
+        raise InvalidParameterError("terrain height [m]", height, f"<= {MAX_HEIGHT:g}")
+    check_seed("terrain seed", seed)
     check_positive("terrain distance [m]", check_finite("terrain distance [m]", distance))
     if not 0.0 < angle < math.radians(30.0):
         raise InvalidParameterError("slope angle [deg]", math.degrees(angle), "in (0, 30)")

@@ -8,6 +8,7 @@ programming mistakes.
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Iterable
 
 __all__ = [
@@ -18,6 +19,7 @@ __all__ = [
     "check_finite",
     "check_non_negative",
     "check_positive",
+    "check_seed",
 ]
 
 
@@ -94,3 +96,10 @@ def check_non_negative(name: str, value: float) -> float:
     if value < 0.0:
         raise InvalidParameterError(name, value, ">= 0")
     return value
+
+
+def check_seed(name: str, value: object) -> int:
+    """Return ``value`` as an int, or raise if it is not an integer >= 0 (a random seed)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 0:
+        raise InvalidParameterError(name, value, "an integer >= 0")
+    return int(value)

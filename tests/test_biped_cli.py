@@ -86,6 +86,8 @@ def test_walk_json_and_log(tmp_path, capsys):
         (["walk", "--vx", "2"], "2.0"),
         (["walk", "--terrain", "moon"], "moon"),
         (["walk", "--terrain", "step-up", "--height", "-0.02"], "-0.02"),
+        (["walk", "--terrain", "step-up", "--height", "2"], "2.0 (must be <= 1)"),
+        (["walk", "--terrain", "random-steps", "--seed", "-1"], "seed: -1"),
         (["walk", "--duration", "0"], "0"),
         (["walk", "--log", "out.csv"], "out.csv"),
         (["walk", "--landing", "hop"], "hop"),

@@ -92,6 +92,7 @@ def test_episode_is_deterministic():
 def test_sensor_noise_is_seeded_and_off_at_zero():
     from biped.errors import BipedError
     from biped.sensing import SensorNoise
+    from pcfs.errors import PcfsError
 
     exact = BipedSim().reader.read(BipedSim().data)
     a = BipedSim(noise=SensorNoise(), seed=3).reset()
@@ -106,6 +107,8 @@ def test_sensor_noise_is_seeded_and_off_at_zero():
     assert np.linalg.norm(a.orientation) == pytest.approx(1.0, abs=1e-12)
     with pytest.raises(BipedError, match="toe_rate"):
         SensorNoise(toe_rate=-1.0)
+    with pytest.raises(PcfsError, match=r"sensor noise seed: -2 \(must be an integer >= 0\)"):
+        BipedSim(noise=SensorNoise(), seed=-2)
 
 
 def test_servo_scale_changes_the_gains_and_is_validated():

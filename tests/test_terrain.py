@@ -60,6 +60,24 @@ def test_run_sets_the_length_of_each_piece():
     assert [x.height for x in a.blocks[:n]] == [x.height for x in b.blocks[:n]]
 
 
+def test_seed_and_height_are_checked():
+    """A seed is an integer >= 0 (numpy's generator refuses a negative one with a
+    traceback of its own); a height is at most 1 m (the G1's legs are about 0.6 m)."""
+    import numpy as np
+
+    from pcfs.errors import check_seed
+
+    assert check_seed("seed", np.int64(3)) == 3 and check_seed("seed", 0) == 0
+    for bad in (-1, 1.5, True, "3", None):
+        with pytest.raises(InvalidParameterError, match="an integer >= 0"):
+            check_seed("seed", bad)
+    with pytest.raises(InvalidParameterError, match=r"terrain seed: -1 \(must be"):
+        make_terrain("random-steps", 0.04, seed=-1)
+    with pytest.raises(InvalidParameterError, match=r"1\.5 \(must be <= 1\)"):
+        make_terrain("step-up", 1.5)
+    assert make_terrain("step-up", 1.0).blocks[0].height == 1.0
+
+
 @pytest.mark.parametrize(
     "name, run, fragment",
     [
