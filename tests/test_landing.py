@@ -71,6 +71,10 @@ def test_parameter_validation_names_the_value():
         LandingScenario(delay_periods=-1)
     with pytest.raises(InvalidParameterError, match="h"):
         LandingScenario(h=-0.2)  # predicted ground above the foot's start
+    with pytest.raises(InvalidParameterError, match=r"noise seed: -1 \(must be an integer"):
+        LandingScenario(seed=-1)  # numpy's own error was a traceback on the command line
+    with pytest.raises(InvalidParameterError, match=r"duration \[s\]: 61.0 \(must be <= 60"):
+        LandingScenario(duration=61.0)
 
 
 def test_unknown_controller_lists_the_known_ones():

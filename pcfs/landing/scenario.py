@@ -18,11 +18,20 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from pcfs.errors import InvalidParameterError, check_finite, check_non_negative, check_positive
+from pcfs.errors import (
+    InvalidParameterError,
+    check_finite,
+    check_non_negative,
+    check_positive,
+    check_seed,
+)
 from pcfs.landing.controllers import DEFAULT_PERIOD
 from pcfs.landing.model import FootParams
 
-__all__ = ["LandingScenario"]
+__all__ = ["MAX_DURATION", "LandingScenario"]
+
+#: The longest landing a scenario simulates [s] (the paper's run for 1–3 s).
+MAX_DURATION = 60.0
 
 
 @dataclass(frozen=True)
@@ -58,7 +67,9 @@ class LandingScenario:
         check_positive("descent duration [s]", self.descent_duration)
         check_non_negative("force ramp duration [s]", self.force_ramp_duration)
         check_positive("F_rmax [N]", self.force_ref_max)
-        check_positive("duration [s]", self.duration)
+        if check_positive("duration [s]", self.duration) > MAX_DURATION:
+            raise InvalidParameterError("duration [s]", self.duration, f"<= {MAX_DURATION:g}")
+        check_seed("noise seed", self.seed)
         fraction = check_finite("control start fraction [-]", self.control_start_fraction)
         if not 0.0 <= fraction <= 1.0:
             raise InvalidParameterError("control start fraction [-]", fraction, "in [0, 1]")
