@@ -13,9 +13,17 @@ from biped.estimation import StateEstimator
 from biped.model import BipedModelParams, compile_scene
 from biped.sim import BipedSim, Push
 from biped.truth import GroundContacts
-from pcfs.errors import check_non_negative, check_positive
+from pcfs.errors import InvalidParameterError, check_non_negative, check_positive
 
-__all__ = ["IMPACT_WINDOW", "StandResult", "WalkResult", "run_course", "run_stand", "run_walk"]
+__all__ = [
+    "IMPACT_WINDOW",
+    "MAX_DURATION",
+    "StandResult",
+    "WalkResult",
+    "run_course",
+    "run_stand",
+    "run_walk",
+]
 
 #: The impact of a touchdown: the largest ground force in this window after it [s].
 IMPACT_WINDOW = 0.05
@@ -23,6 +31,14 @@ IMPACT_WINDOW = 0.05
 UNSENSED_FORCE = 50.0
 #: A touchdown ends a flight of at least this long [s] (shorter: a toe chattering).
 MIN_FLIGHT = 0.1
+#: The longest episode simulated [s]: an hour (its log is kept in memory, preallocated).
+MAX_DURATION = 3600.0
+
+
+def _check_duration(duration: float) -> float:
+    if check_positive("duration [s]", duration) > MAX_DURATION:
+        raise InvalidParameterError("duration [s]", duration, f"<= {MAX_DURATION:g}")
+    return float(duration)
 
 
 class _Figures:
@@ -86,7 +102,7 @@ def run_stand(
         frame_callback: Called every control step (e.g. to render video frames).
         progress: Called with the fraction done, now and then.
     """
-    check_positive("duration [s]", duration)
+    _check_duration(duration)
     check_non_negative("settle [s]", settle)
     sim = BipedSim(params)
     if push is not None:
@@ -237,7 +253,7 @@ def run_walk(
     stabilizer = DcmStabilizer() if stabilizer is None else stabilizer
     landing = LandingParams(mode=landing) if isinstance(landing, str) else landing
     params = BipedModelParams.for_feet(feet) if params is None else params
-    check_positive("duration [s]", duration)
+    _check_duration(duration)
     check_non_negative("sensor noise scale", noise)
     model = None if terrain is None else compile_scene(params, terrain)
     sim = BipedSim(params, model, SensorNoise(scale=noise) if noise > 0 else None, seed)

@@ -200,9 +200,11 @@ class CampaignSpec:
         if self.episodes < 1:
             raise InvalidParameterError("episodes", self.episodes, ">= 1")
         if self.duration is not None:
+            from biped.episodes import MAX_DURATION
+
             duration = check_finite("duration [s]", self.duration)
-            if duration <= 0.0:
-                raise InvalidParameterError("duration [s]", duration, "> 0")
+            if not 0.0 < duration <= MAX_DURATION:
+                raise InvalidParameterError("duration [s]", duration, f"in (0, {MAX_DURATION:g}]")
             set_(self, "duration", duration)
         if self.run is not None:
             run = check_run(self.run)

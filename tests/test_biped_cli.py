@@ -47,6 +47,7 @@ def test_stand_json(capsys):
     [
         (["stand", "--push", "40", "--push-direction", "z"], "'z'"),
         (["stand", "--duration", "-1"], "-1"),
+        (["stand", "--duration", "4000"], "4000.0 (must be <= 3600)"),
         (["stand", "--push", "-5"], "-5"),
         (["stand", "--duration", "abc"], "abc"),
         (["stand", "--video", "/tmp/out.avi", "--duration", "0.1"], "out.avi"),
@@ -89,6 +90,7 @@ def test_walk_json_and_log(tmp_path, capsys):
         (["walk", "--terrain", "step-up", "--height", "2"], "2.0 (must be <= 1)"),
         (["walk", "--terrain", "random-steps", "--seed", "-1"], "seed: -1"),
         (["walk", "--duration", "0"], "0"),
+        (["walk", "--duration", "1e7"], "10000000.0 (must be <= 3600)"),
         (["walk", "--log", "out.csv"], "out.csv"),
         (["walk", "--landing", "hop"], "hop"),
         (["walk", "--feet", "wooden"], "wooden"),

@@ -208,6 +208,7 @@ def test_cli_run_reaches_the_conditions_and_the_table(tmp_path, capsys):
         ({"heights": (0.01,), "terrains": ("lava",)}, "lava"),
         ({"heights": (0.01, 0.01)}, "distinct"),
         ({"heights": (0.01,), "duration": 0.0}, "duration"),
+        ({"heights": (0.01,), "duration": 1e5}, r"100000.0 \(must be in \(0, 3600\]\)"),
         ({"heights": (0.01, 1.5)}, "1.5"),
         ({"heights": (0.01,), "run": 0.01}, "0.01"),
         ({"heights": (0.01,), "run": float("inf")}, "inf"),
