@@ -145,7 +145,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     from biped.episodes import run_walk
     from biped.errors import BipedError
     from biped.sim import Push
-    from biped.terrain import DEFAULT_RUNS, make_terrain
+    from biped.terrain import DEFAULT_RUNS, DEFAULT_STAIRS, make_terrain
     from walking import WalkCommand
     from walking.landing import LandingParams
 
@@ -156,6 +156,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         angle=math.radians(args.angle),
         stiffness=args.stiffness,
         run=args.run,
+        count=args.count,
     )
     landing = LandingParams(mode=args.landing)
     if not args.duration > 0:
@@ -188,6 +189,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         "slope_deg": args.angle if args.terrain == "slope" else None,
         "soft_stiffness_N_per_m": args.stiffness if args.terrain == "soft" else None,
         "run_m": DEFAULT_RUNS.get(args.terrain) if args.run is None else args.run,
+        "stairs_count": (args.count or DEFAULT_STAIRS) if args.terrain == "stairs" else None,
         "noise": args.noise,
         "vx": args.vx,
         "vy": args.vy,
@@ -284,6 +286,7 @@ def build_parser() -> argparse.ArgumentParser:
         type=float,
         help="length of each stair (0.3), random-steps foothold (0.25) or soft plate (0.25) [m]",
     )
+    p.add_argument("--count", type=int, help="how many stairs (5)")
     p.add_argument("--angle", type=float, default=10.0, help="slope angle [deg]")
     p.add_argument("--stiffness", type=float, default=2.0e4, help="soft ground K_g per plate [N/m]")
     p.add_argument(

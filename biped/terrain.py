@@ -11,6 +11,7 @@ a course counts as crossed.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import mujoco
@@ -26,7 +27,9 @@ from pcfs.errors import (
 
 __all__ = [
     "DEFAULT_RUNS",
+    "DEFAULT_STAIRS",
     "MAX_HEIGHT",
+    "MAX_STAIRS",
     "RUN_RANGE",
     "TERRAINS",
     "Block",
@@ -175,6 +178,8 @@ DEFAULT_RUNS = {"stairs": 0.3, "random-steps": 0.25, "soft": 0.25}
 MAX_HEIGHT = 1.0
 #: The range of piece lengths :func:`make_terrain` accepts [m].
 RUN_RANGE = (0.05, 2.0)
+#: How many stairs a flight has by default, and at most.
+DEFAULT_STAIRS, MAX_STAIRS = 5, 50
 
 
 def check_run(run: float) -> float:
@@ -242,7 +247,7 @@ def _stairs(
     height: float,
     distance: float,
     run: float = DEFAULT_RUNS["stairs"],
-    count: int = 5,
+    count: int = DEFAULT_STAIRS,
     **_: float,
 ) -> Terrain:
     blocks = tuple(
@@ -296,6 +301,7 @@ def make_terrain(
     stiffness: float = 2.0e4,
     damping: float = 200.0,
     run: float | None = None,
+    count: int | None = None,
 ) -> Terrain:
     """A named terrain.
 
@@ -312,6 +318,8 @@ def make_terrain(
         run: Length along x of each stair, foothold or soft plate [m], in
             :data:`RUN_RANGE`; None: the terrain's :data:`DEFAULT_RUNS` entry. Only for
             the terrains of :data:`DEFAULT_RUNS`.
+        count: How many stairs (1 to :data:`MAX_STAIRS`); None: :data:`DEFAULT_STAIRS`.
+            Only for ``stairs``.
 
     Raises:
         InvalidParameterError: An unknown name or a value out of its range (the message
@@ -334,6 +342,14 @@ def make_terrain(
                 "run [m]", run, f"left out: only {', '.join(DEFAULT_RUNS)} have one"
             )
         options["run"] = check_run(run)
+    if count is not None:
+        if name != "stairs":
+            raise InvalidParameterError("stairs count", count, "left out: only stairs have one")
+        if isinstance(count, bool) or not isinstance(count, numbers.Integral):
+            raise InvalidParameterError("stairs count", count, f"an integer in [1, {MAX_STAIRS}]")
+        if not 1 <= count <= MAX_STAIRS:
+            raise InvalidParameterError("stairs count", count, f"an integer in [1, {MAX_STAIRS}]")
+        options["count"] = int(count)
     return TERRAINS[name](
         height=height,
         distance=distance,

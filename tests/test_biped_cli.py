@@ -189,8 +189,9 @@ def test_walk_terrain_landing_keys(capsys):
     assert out["landings"] >= 2 and out["peak_impact_N"] > 0
 
 
-def test_walk_run_key(capsys):
-    """``--run`` reaches the terrain and the JSON; left out, ``run_m`` is the default."""
+def test_walk_run_and_count_keys(capsys):
+    """``--run`` and ``--count`` reach the terrain and the JSON (``run_m``,
+    ``stairs_count``); left out, ``run_m`` is the default."""
     argv = ["walk", "--terrain", "random-steps", "--duration", "0.5", "--json"]
     assert main([*argv, "--run", "0.4"]) == 0
     assert json.loads(capsys.readouterr().out)["run_m"] == 0.4
@@ -198,6 +199,10 @@ def test_walk_run_key(capsys):
     assert json.loads(capsys.readouterr().out)["run_m"] == 0.25
     assert main(["walk", "--terrain", "flat", "--run", "0.4"]) == 2
     assert "only stairs, random-steps, soft" in capsys.readouterr().err
+    stairs = ["walk", "--terrain", "stairs", "--count", "2", "--duration", "0.5", "--json"]
+    assert main(stairs) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["stairs_count"] == 2 and out["run_m"] == 0.3
 
 
 def test_model_export_out_under_a_file(tmp_path, capsys):

@@ -9,7 +9,14 @@ import numpy as np
 import pytest
 
 from biped.model import compile_scene
-from biped.terrain import DEFAULT_RUNS, RUN_RANGE, TERRAINS, make_terrain
+from biped.terrain import (
+    DEFAULT_RUNS,
+    DEFAULT_STAIRS,
+    MAX_STAIRS,
+    RUN_RANGE,
+    TERRAINS,
+    make_terrain,
+)
 from pcfs.errors import InvalidParameterError
 from pcfs.mujoco_foot import warning_counts
 
@@ -58,6 +65,19 @@ def test_run_sets_the_length_of_each_piece():
     b = make_terrain("random-steps", 0.04, seed=5, run=0.5)
     n = len(b.blocks) - 1
     assert [x.height for x in a.blocks[:n]] == [x.height for x in b.blocks[:n]]
+
+
+def test_stairs_count():
+    """``count`` stairs, each ``height`` above the last, and the goal 1 m past the top."""
+    stairs = make_terrain("stairs", 0.03, distance=1.0, count=3)
+    assert [b.height for b in stairs.blocks] == pytest.approx([0.03, 0.06, 0.09], abs=1e-12)
+    assert stairs.goal_x == pytest.approx(1.0 + 3 * 0.3 + 1.0, abs=1e-12)
+    assert len(make_terrain("stairs", 0.03).blocks) == DEFAULT_STAIRS == 5
+    for bad in (0, MAX_STAIRS + 1, 2.5, True):
+        with pytest.raises(InvalidParameterError, match="stairs count"):
+            make_terrain("stairs", 0.03, count=bad)
+    with pytest.raises(InvalidParameterError, match="only stairs have one"):
+        make_terrain("random-steps", 0.03, count=3)
 
 
 def test_seed_and_height_are_checked():
