@@ -100,18 +100,23 @@ class Condition:
     feet: str  # one of FEET
     noise: float  # sensor noise scale passed to run_course [-]
     run: float | None = None  # stair / foothold / soft plate length [m]; None: the default
+    count: int | None = None  # how many stairs; None: the default
 
     def key(self) -> str:
         """A stable text key (floats by ``repr``, so a JSON round trip keeps it).
 
-        A condition on the terrain's default run keeps the key it had before runs were
-        a campaign option, so older results files resume.
+        A condition on the terrain's default run and count keeps the key it had before
+        they were campaign options, so older results files resume.
         """
         key = (
             f"terrain={self.terrain};height_m={float(self.height)!r};landing={self.landing};"
             f"feet={self.feet};noise={float(self.noise)!r}"
         )
-        return key if self.run is None else f"{key};run_m={float(self.run)!r}"
+        if self.run is not None:
+            key += f";run_m={float(self.run)!r}"
+        if self.count is not None:
+            key += f";stairs_count={int(self.count)}"
+        return key
 
     def fields(self) -> dict[str, object]:
         """The condition as the JSON fields of a results row or summary entry."""
@@ -122,6 +127,7 @@ class Condition:
             "feet": self.feet,
             "noise": float(self.noise),
             "run_m": None if self.run is None else float(self.run),
+            "stairs_count": None if self.count is None else int(self.count),
         }
 
     @classmethod
@@ -134,6 +140,7 @@ class Condition:
             feet=str(row["feet"]),
             noise=float(row["noise"]),
             run=None if row.get("run_m") is None else float(row["run_m"]),
+            count=None if row.get("stairs_count") is None else int(row["stairs_count"]),
         )
 
 
@@ -182,9 +189,10 @@ class CampaignSpec:
     noises: tuple[float, ...] = (0.0,)  # sensor noise levels (see Condition.noise)
     duration: float | None = None  # simulated time per episode [s]; None: run_course's
     run: float | None = None  # stair / foothold / soft plate length [m]; None: each default
+    count: int | None = None  # how many stairs; None: the default
 
     def __post_init__(self) -> None:
-        from biped.terrain import DEFAULT_RUNS, MAX_HEIGHT, TERRAINS, check_run
+        from biped.terrain import DEFAULT_RUNS, MAX_HEIGHT, TERRAINS, check_run, make_terrain
 
         set_ = object.__setattr__  # frozen: normalise the fields once, here
         set_(self, "terrains", _check_names("terrain", self.terrains, TERRAINS))
@@ -213,17 +221,29 @@ class CampaignSpec:
                     "run [m]", run, f"left out: only {', '.join(DEFAULT_RUNS)} have one"
                 )
             set_(self, "run", run)
+        if self.count is not None:
+            if "stairs" not in self.terrains:
+                raise InvalidParameterError(
+                    "stairs count", self.count, "left out: only stairs have one"
+                )
+            make_terrain("stairs", 0.01, count=self.count)  # checks the count
 
     def conditions(self) -> list[Condition]:
         """The grid, terrain outermost and noise innermost.
 
-        ``run`` goes to the terrains that have one (:data:`biped.terrain.DEFAULT_RUNS`).
+        ``run`` goes to the terrains that have one (:data:`biped.terrain.DEFAULT_RUNS`),
+        ``count`` to the stairs.
         """
         from biped.terrain import DEFAULT_RUNS
 
         grid = itertools.product(self.terrains, self.heights, self.landings, self.feet, self.noises)
         return [
-            Condition(*cell, run=self.run if cell[0] in DEFAULT_RUNS else None) for cell in grid
+            Condition(
+                *cell,
+                run=self.run if cell[0] in DEFAULT_RUNS else None,
+                count=self.count if cell[0] == "stairs" else None,
+            )
+            for cell in grid
         ]
 
     def tasks(self) -> list[tuple[Condition, int]]:
@@ -279,6 +299,7 @@ def run_episode(condition: Condition, seed: int, duration: float | None) -> Epis
         noise=condition.noise,
         duration=duration,
         run=condition.run,
+        count=condition.count,
     )
     return classify(result)
 
@@ -534,13 +555,19 @@ def summarize(
 
 
 def _sort_key(c: Condition) -> tuple:
-    return (c.terrain, -1.0 if c.run is None else c.run, c.height, c.landing, c.feet, c.noise)
+    run = -1.0 if c.run is None else c.run
+    count = -1 if c.count is None else c.count
+    return (c.terrain, run, count, c.height, c.landing, c.feet, c.noise)
 
 
 def _label(entry: Mapping[str, Any]) -> str:
-    """A summary entry's terrain, with its run if it has one (old entries have none)."""
-    run = entry.get("run_m")
-    return entry["terrain"] if run is None else f"{entry['terrain']}, run {run:g} m"
+    """A summary entry's terrain, with its run and count if given (old entries have none)."""
+    label = entry["terrain"]
+    if entry.get("run_m") is not None:
+        label += f", run {entry['run_m']:g} m"
+    if entry.get("stairs_count") is not None:
+        label += f", {entry['stairs_count']} stairs"
+    return label
 
 
 def _markdown_table(entries: Sequence[Mapping[str, Any]]) -> str:
@@ -917,6 +944,7 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
         help="length of each stair, random-steps foothold or soft plate [m] (default: "
         "0.3, 0.25, 0.25)",
     )
+    p.add_argument("--count", type=int, help="how many stairs (default: 5)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--resume", action="store_true", help="run only the episodes missing from DIR")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
@@ -939,6 +967,7 @@ def cmd_stress(args: argparse.Namespace) -> int:
         noises=tuple(args.noise),
         duration=args.duration,
         run=args.run,
+        count=args.count,
     )
     check_output_dir("--out", args.out)
     bar = _ProgressBar(not args.json)

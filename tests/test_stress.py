@@ -165,6 +165,11 @@ def test_run_keys_and_conditions():
     assert flat.run is None and field.run == 0.35
     assert field.key() == old.key() + ";run_m=0.35"
     assert Condition.from_fields(json.loads(json.dumps(field.fields()))) == field
+    spec = CampaignSpec(heights=(0.02,), terrains=("stairs", "flat"), run=0.4, count=3)
+    stairs, flat = spec.conditions()
+    assert (stairs.run, stairs.count, flat.run, flat.count) == (0.4, 3, None, None)
+    assert stairs.key().endswith(";run_m=0.4;stairs_count=3")
+    assert Condition.from_fields(json.loads(json.dumps(stairs.fields()))) == stairs
 
 
 def test_run_episode_passes_the_run_on(monkeypatch):
@@ -174,15 +179,15 @@ def test_run_episode_passes_the_run_on(monkeypatch):
     calls = []
 
     def fake_course(terrain, height, seed, **kwargs):
-        calls.append((terrain, height, seed, kwargs["run"]))
+        calls.append((terrain, height, seed, kwargs["run"], kwargs["count"]))
         raise RuntimeError("stop here")
 
     monkeypatch.setattr(biped.episodes, "run_course", fake_course)
     with pytest.raises(RuntimeError, match="stop here"):
-        run_episode(Condition("stairs", 0.03, "pi", "pcfs", 0.0, run=0.4), 7, None)
+        run_episode(Condition("stairs", 0.03, "pi", "pcfs", 0.0, run=0.4, count=2), 7, None)
     with pytest.raises(RuntimeError, match="stop here"):
         run_episode(Condition("stairs", 0.03, "pi", "pcfs", 0.0), 7, None)
-    assert calls == [("stairs", 0.03, 7, 0.4), ("stairs", 0.03, 7, None)]
+    assert calls == [("stairs", 0.03, 7, 0.4, 2), ("stairs", 0.03, 7, None, None)]
 
 
 def test_cli_run_reaches_the_conditions_and_the_table(tmp_path, capsys):
@@ -194,6 +199,9 @@ def test_cli_run_reaches_the_conditions_and_the_table(tmp_path, capsys):
     assert [e["run_m"] for e in summary["conditions"]] == [0.35]
     rows = load_results(tmp_path / RESULTS_FILE)
     assert [r["run_m"] for r in rows] == [0.35, 0.35]
+    stairs = ["--terrain", "stairs", "--count", "3", "--out", str(tmp_path / "stairs")]
+    assert main_for_tests([*argv, *stairs], episode_fn=fake_episode) == 0
+    assert "| stairs, run 0.35 m, 3 stairs | 2 | pi |" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize(
@@ -213,6 +221,8 @@ def test_cli_run_reaches_the_conditions_and_the_table(tmp_path, capsys):
         ({"heights": (0.01,), "run": 0.01}, "0.01"),
         ({"heights": (0.01,), "run": float("inf")}, "inf"),
         ({"heights": (0.01,), "terrains": ("flat", "step-up"), "run": 0.3}, "only stairs"),
+        ({"heights": (0.01,), "terrains": ("random-steps",), "count": 3}, "only stairs"),
+        ({"heights": (0.01,), "terrains": ("stairs",), "count": 0}, "stairs count: 0"),
     ],
 )
 def test_spec_names_the_bad_value(kwargs, fragment):
