@@ -192,7 +192,13 @@ class CampaignSpec:
     count: int | None = None  # how many stairs; None: the default
 
     def __post_init__(self) -> None:
-        from biped.terrain import DEFAULT_RUNS, MAX_HEIGHT, TERRAINS, check_run, make_terrain
+        from biped.terrain import (
+            DEFAULT_RUNS,
+            MAX_HEIGHT,
+            TERRAINS,
+            check_run,
+            check_stairs_count,
+        )
 
         set_ = object.__setattr__  # frozen: normalise the fields once, here
         set_(self, "terrains", _check_names("terrain", self.terrains, TERRAINS))
@@ -226,7 +232,7 @@ class CampaignSpec:
                 raise InvalidParameterError(
                     "stairs count", self.count, "left out: only stairs have one"
                 )
-            make_terrain("stairs", 0.01, count=self.count)  # checks the count
+            set_(self, "count", check_stairs_count(self.count))
 
     def conditions(self) -> list[Condition]:
         """The grid, terrain outermost and noise innermost.

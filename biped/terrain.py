@@ -37,6 +37,7 @@ __all__ = [
     "SoftPatch",
     "Terrain",
     "check_run",
+    "check_stairs_count",
     "make_terrain",
 ]
 
@@ -194,6 +195,18 @@ def check_run(run: float) -> float:
     return float(run)
 
 
+def check_stairs_count(count: int) -> int:
+    """``count`` as an int, if it is a number of stairs from 1 to :data:`MAX_STAIRS`.
+
+    Raises:
+        InvalidParameterError: Not an integer, or out of the range.
+    """
+    integral = isinstance(count, numbers.Integral) and not isinstance(count, bool)
+    if not integral or not 1 <= count <= MAX_STAIRS:
+        raise InvalidParameterError("stairs count", count, f"an integer in [1, {MAX_STAIRS}]")
+    return int(count)
+
+
 def _flat(**_: float) -> Terrain:
     return Terrain("flat")
 
@@ -345,11 +358,7 @@ def make_terrain(
     if count is not None:
         if name != "stairs":
             raise InvalidParameterError("stairs count", count, "left out: only stairs have one")
-        if isinstance(count, bool) or not isinstance(count, numbers.Integral):
-            raise InvalidParameterError("stairs count", count, f"an integer in [1, {MAX_STAIRS}]")
-        if not 1 <= count <= MAX_STAIRS:
-            raise InvalidParameterError("stairs count", count, f"an integer in [1, {MAX_STAIRS}]")
-        options["count"] = int(count)
+        options["count"] = check_stairs_count(count)
     return TERRAINS[name](
         height=height,
         distance=distance,
