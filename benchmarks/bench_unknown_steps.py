@@ -8,7 +8,9 @@ touchdown force and the worst felt-height error.
 
     python benchmarks/bench_unknown_steps.py [--terrain step-up,step-down]
         [--heights 0.04] [--landing pi,off] [--feet pcfs] [--positions 8] [--workers 2]
-        [--json]
+        [--com-observer kinematic] [--json]
+
+``--com-observer zmp`` walks with the stabilizer's CoM from the spring-ZMP observer.
 """
 
 from __future__ import annotations
@@ -28,10 +30,14 @@ def distances(positions: int, start: float = 1.0) -> list[float]:
 
 
 def episode(args: tuple) -> dict:
-    terrain, height, landing, feet, distance = args
+    terrain, height, landing, feet, distance, observer = args
     from biped.episodes import run_course
+    from walking import COM_OBSERVERS, DcmStabilizer
 
-    result = run_course(terrain, height, landing=landing, feet=feet, distance=distance)
+    stabilizer = DcmStabilizer(com_observer=COM_OBSERVERS[observer])
+    result = run_course(
+        terrain, height, landing=landing, feet=feet, distance=distance, stabilizer=stabilizer
+    )
     return {
         "terrain": terrain,
         "height_m": height,
@@ -54,6 +60,7 @@ def main() -> None:
     parser.add_argument("--feet", default="pcfs")
     parser.add_argument("--positions", type=int, default=8)
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--com-observer", default="kinematic", choices=("kinematic", "zmp"))
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     check_counts(parser, args, "positions", "workers")
@@ -64,7 +71,7 @@ def main() -> None:
     if any(not h > 0.0 for h in heights):
         parser.error(f"--heights must be > 0, got {args.heights!r}")
     tasks = [
-        (terrain, h, landing, feet, d)
+        (terrain, h, landing, feet, d, args.com_observer)
         for terrain in args.terrain.split(",")
         for h in heights
         for landing in args.landing.split(",")
@@ -100,7 +107,8 @@ def main() -> None:
         )
     wall = time.perf_counter() - start
     if args.json:
-        print(json.dumps({"wall_time_s": wall, "conditions": summary, "episodes": rows}))
+        out = {"com_observer": args.com_observer, "wall_time_s": wall, "conditions": summary}
+        print(json.dumps({**out, "episodes": rows}))
         return
     print(f"{'terrain':10s} {'h [m]':>6s} {'landing':8s} {'feet':5s} crossed  peak [N]  felt err")
     for s in summary:

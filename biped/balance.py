@@ -11,7 +11,7 @@ Moving the commanded CoM back when the robot leans forward makes the ankles push
 forward, which is what decelerates the CoM. ``c`` comes from the estimator (leg
 kinematics from the loaded feet, IMU orientation); ``ċ`` from an observer that predicts
 with the LIPM driven by the ZMP measured by the toe springs (``c̈ = ω² (c - p)``) and
-corrects with the kinematic CoM::
+corrects with the kinematic CoM (:class:`walking.observer.ComObserver`)::
 
     ĉ⁺ = ĉ + T v̂ + L_c (c - ĉ),   v̂⁺ = v̂ + T ω² (ĉ - p) + L_v (c - ĉ)
 """
@@ -30,6 +30,7 @@ from biped.model import BipedModelParams, stand_posture
 from biped.sensing import Snapshot
 from biped.wbc import WholeBodyIK
 from pcfs.errors import check_non_negative, check_positive
+from walking.observer import ComObserver, ComObserverGains
 
 __all__ = ["BalanceGains", "StandingBalance"]
 
@@ -82,6 +83,8 @@ class StandingBalance:
         self.c_ref = np.zeros(3)
         self.c_cmd = np.zeros(3)
         self.omega = 1.0
+        self._observer_gains = ComObserverGains(gains.observer_position, gains.observer_velocity)
+        self.observer: ComObserver | None = None
         self._targets: NDArray | None = None
 
     def start(self, snapshot: Snapshot, estimate: RobotEstimate) -> NDArray:
@@ -97,22 +100,17 @@ class StandingBalance:
         self.omega = math.sqrt(9.81 / (self.c_ref[2] - middle[2]))
         self.R_trunk = _yaw_matrix(estimate.quat_world_base)
         self.c_cmd = self.c_ref.copy()
-        self.c_hat = estimate.p_world_com[:2].copy()
-        self.v_hat = np.zeros(2)
+        self.observer = ComObserver(self.omega, self.dt, self._observer_gains)
+        self.observer.reset(estimate.p_world_com, np.zeros(2))
         self._targets = self.ik.solve(self.T_left, self.T_right, self.c_cmd, self.R_trunk, 5)
         return self._targets
 
     def _observe(self, estimate: RobotEstimate) -> tuple[NDArray, NDArray]:
         """CoM and CoM velocity (horizontal) from kinematics and the spring ZMP."""
-        g = self.gains
         c = estimate.p_world_com[:2]
-        if not g.use_zmp or estimate.zmp is None:
+        if not self.gains.use_zmp or estimate.zmp is None:
             return c, estimate.v_world_com[:2]
-        innovation = c - self.c_hat
-        acceleration = self.omega**2 * (self.c_hat - estimate.zmp[:2])
-        self.c_hat = self.c_hat + self.dt * self.v_hat + g.observer_position * innovation
-        self.v_hat = self.v_hat + self.dt * acceleration + g.observer_velocity * innovation
-        return self.c_hat, self.v_hat
+        return self.observer.update(c, estimate.zmp)
 
     def step(self, estimate: RobotEstimate) -> NDArray:
         """One control step; returns the joint targets (``JOINT_NAMES`` order) [rad]."""

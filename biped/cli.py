@@ -146,9 +146,10 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     from biped.errors import BipedError
     from biped.sim import Push
     from biped.terrain import DEFAULT_RUNS, DEFAULT_STAIRS, make_terrain
-    from walking import WalkCommand
+    from walking import COM_OBSERVERS, DcmStabilizer, WalkCommand, check_com_observer
     from walking.landing import LandingParams
 
+    stabilizer = DcmStabilizer(com_observer=COM_OBSERVERS[check_com_observer(args.com_observer)])
     terrain = make_terrain(
         args.terrain,
         args.height,
@@ -175,6 +176,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         args.duration,
         terrain=terrain,
         push=push,
+        stabilizer=stabilizer,
         frame_callback=video,
         progress=progress,
         landing=landing,
@@ -195,6 +197,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         "vy": args.vy,
         "yaw_rate": args.yaw_rate,
         "seed": args.seed,
+        "com_observer": args.com_observer,
         **result.metrics(),
     }
     failures = _write_video(video, out)
@@ -295,6 +298,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="pi (the paper's PI force control), pid, compliance, or off (flat-ground walk)",
     )
     p.add_argument("--feet", default="pcfs", help="pcfs (spring toes) or rigid")
+    p.add_argument(
+        "--com-observer",
+        default="kinematic",
+        help="the stabilizer's CoM velocity: kinematic (leg odometry) or zmp (a LIPM observer "
+        "driven by the spring ZMP)",
+    )
     p.add_argument(
         "--noise", type=float, default=0.0, help="sensor noise scale (0: exact, 1: nominal)"
     )

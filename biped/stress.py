@@ -101,12 +101,13 @@ class Condition:
     noise: float  # sensor noise scale passed to run_course [-]
     run: float | None = None  # stair / foothold / soft plate length [m]; None: the default
     count: int | None = None  # how many stairs; None: the default
+    com_observer: str = "kinematic"  # the stabilizer's CoM (walking.COM_OBSERVERS)
 
     def key(self) -> str:
         """A stable text key (floats by ``repr``, so a JSON round trip keeps it).
 
-        A condition on the terrain's default run and count keeps the key it had before
-        they were campaign options, so older results files resume.
+        A condition on the terrain's default run and count and the kinematic CoM keeps the
+        key it had before they were campaign options, so older results files resume.
         """
         key = (
             f"terrain={self.terrain};height_m={float(self.height)!r};landing={self.landing};"
@@ -116,6 +117,8 @@ class Condition:
             key += f";run_m={float(self.run)!r}"
         if self.count is not None:
             key += f";stairs_count={int(self.count)}"
+        if self.com_observer != "kinematic":
+            key += f";com_observer={self.com_observer}"
         return key
 
     def fields(self) -> dict[str, object]:
@@ -128,6 +131,7 @@ class Condition:
             "noise": float(self.noise),
             "run_m": None if self.run is None else float(self.run),
             "stairs_count": None if self.count is None else int(self.count),
+            "com_observer": self.com_observer,
         }
 
     @classmethod
@@ -141,6 +145,7 @@ class Condition:
             noise=float(row["noise"]),
             run=None if row.get("run_m") is None else float(row["run_m"]),
             count=None if row.get("stairs_count") is None else int(row["stairs_count"]),
+            com_observer=str(row.get("com_observer") or "kinematic"),
         )
 
 
@@ -190,6 +195,7 @@ class CampaignSpec:
     duration: float | None = None  # simulated time per episode [s]; None: run_course's
     run: float | None = None  # stair / foothold / soft plate length [m]; None: each default
     count: int | None = None  # how many stairs; None: the default
+    com_observers: tuple[str, ...] = ("kinematic",)  # the stabilizer's CoM sources
 
     def __post_init__(self) -> None:
         from biped.terrain import (
@@ -209,6 +215,9 @@ class CampaignSpec:
         set_(self, "landings", _check_names("landing", self.landings, LANDINGS))
         set_(self, "feet", _check_names("feet", self.feet, FEET))
         set_(self, "noises", _check_levels("noise", self.noises))
+        from walking import COM_OBSERVERS
+
+        set_(self, "com_observers", _check_names("CoM observer", self.com_observers, COM_OBSERVERS))
         if isinstance(self.episodes, bool) or not isinstance(self.episodes, int):
             raise InvalidParameterError("episodes", self.episodes, "an integer >= 1")
         if self.episodes < 1:
@@ -235,19 +244,27 @@ class CampaignSpec:
             set_(self, "count", check_stairs_count(self.count))
 
     def conditions(self) -> list[Condition]:
-        """The grid, terrain outermost and noise innermost.
+        """The grid, terrain outermost and the CoM observer innermost.
 
         ``run`` goes to the terrains that have one (:data:`biped.terrain.DEFAULT_RUNS`),
         ``count`` to the stairs.
         """
         from biped.terrain import DEFAULT_RUNS
 
-        grid = itertools.product(self.terrains, self.heights, self.landings, self.feet, self.noises)
+        grid = itertools.product(
+            self.terrains,
+            self.heights,
+            self.landings,
+            self.feet,
+            self.noises,
+            self.com_observers,
+        )
         return [
             Condition(
-                *cell,
+                *cell[:5],
                 run=self.run if cell[0] in DEFAULT_RUNS else None,
                 count=self.count if cell[0] == "stairs" else None,
+                com_observer=cell[5],
             )
             for cell in grid
         ]
@@ -295,6 +312,7 @@ def classify(result: Any) -> EpisodeOutcome:
 def run_episode(condition: Condition, seed: int, duration: float | None) -> EpisodeOutcome:
     """The real episode: :func:`biped.episodes.run_course` on ``condition``, classified."""
     from biped.episodes import run_course
+    from walking import COM_OBSERVERS, DcmStabilizer
 
     result = run_course(
         condition.terrain,
@@ -306,6 +324,7 @@ def run_episode(condition: Condition, seed: int, duration: float | None) -> Epis
         duration=duration,
         run=condition.run,
         count=condition.count,
+        stabilizer=DcmStabilizer(com_observer=COM_OBSERVERS[condition.com_observer]),
     )
     return classify(result)
 
@@ -563,7 +582,7 @@ def summarize(
 def _sort_key(c: Condition) -> tuple:
     run = -1.0 if c.run is None else c.run
     count = -1 if c.count is None else c.count
-    return (c.terrain, run, count, c.height, c.landing, c.feet, c.noise)
+    return (c.terrain, run, count, c.height, c.landing, c.feet, c.noise, c.com_observer)
 
 
 def _label(entry: Mapping[str, Any]) -> str:
@@ -573,6 +592,8 @@ def _label(entry: Mapping[str, Any]) -> str:
         label += f", run {entry['run_m']:g} m"
     if entry.get("stairs_count") is not None:
         label += f", {entry['stairs_count']} stairs"
+    if entry.get("com_observer") not in (None, "kinematic"):
+        label += f", {entry['com_observer']} CoM observer"
     return label
 
 
@@ -951,6 +972,13 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
         "0.3, 0.25, 0.25)",
     )
     p.add_argument("--count", type=int, help="how many stairs (default: 5)")
+    p.add_argument(
+        "--com-observer",
+        type=_name_list,
+        default=["kinematic"],
+        help="the stabilizer's CoM, comma-separated: kinematic (leg odometry, the default) or "
+        "zmp (a LIPM observer driven by the spring ZMP)",
+    )
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--resume", action="store_true", help="run only the episodes missing from DIR")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
@@ -974,6 +1002,7 @@ def cmd_stress(args: argparse.Namespace) -> int:
         duration=args.duration,
         run=args.run,
         count=args.count,
+        com_observers=tuple(args.com_observer),
     )
     check_output_dir("--out", args.out)
     bar = _ProgressBar(not args.json)

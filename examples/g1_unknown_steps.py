@@ -7,6 +7,7 @@ ground height at each landing and of each landing's force against its reference,
 short video, into ``--out`` (default: ``g1_unknown_steps/`` next to this script).
 
     python examples/g1_unknown_steps.py [--landing pi|pid|compliance|off] [--no-video]
+        [--com-observer kinematic|zmp]
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ from biped.terrain import Block, Terrain  # noqa: E402
 from biped.video import FrameVideo  # noqa: E402
 from pcfs.clitools import check_output_file  # noqa: E402
 from pcfs.errors import PcfsError  # noqa: E402
-from walking import WalkCommand  # noqa: E402
+from walking import COM_OBSERVERS, DcmStabilizer, WalkCommand  # noqa: E402
 from walking.landing import LANDING_MODES  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -75,6 +76,12 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=30.0, help="time limit [s]")
     parser.add_argument("--out", type=Path, default=HERE / "g1_unknown_steps", help="folder")
     parser.add_argument("--no-video", action="store_true", help="skip the video")
+    parser.add_argument(
+        "--com-observer",
+        default="kinematic",
+        choices=tuple(COM_OBSERVERS),
+        help="the stabilizer's CoM: leg kinematics, or the spring-ZMP observer",
+    )
     parser.add_argument("--headless", action="store_true", help="never open a window (default)")
     args = parser.parse_args()
     try:  # a bad value or an unwritable --out: one line and exit code 2, before the walk
@@ -89,6 +96,7 @@ def main() -> None:
             args.duration,
             terrain=COURSE,
             landing=args.landing,
+            stabilizer=DcmStabilizer(com_observer=COM_OBSERVERS[args.com_observer]),
             frame_callback=video,
         )
     except PcfsError as error:

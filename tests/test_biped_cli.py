@@ -205,6 +205,18 @@ def test_walk_run_and_count_keys(capsys):
     assert out["stairs_count"] == 2 and out["run_m"] == 0.3
 
 
+def test_walk_com_observer(capsys):
+    """``--com-observer`` reaches the JSON; a bad name is one line naming it, exit 2."""
+    argv = ["walk", "--duration", "0.5", "--json"]
+    assert main([*argv, "--com-observer", "zmp"]) == 0
+    assert json.loads(capsys.readouterr().out)["com_observer"] == "zmp"
+    assert main(argv) == 0
+    assert json.loads(capsys.readouterr().out)["com_observer"] == "kinematic"
+    assert main([*argv, "--com-observer", "imu"]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert "'imu'" in line and "kinematic, zmp" in line
+
+
 def test_model_export_out_under_a_file(tmp_path, capsys):
     blocker = tmp_path / "a_file"
     blocker.write_text("")

@@ -31,6 +31,7 @@ from biped.stress import (
     wilson_interval,
 )
 from pcfs.errors import InvalidParameterError
+from walking import WALKING_OBSERVER_GAINS
 
 distributed = pytest.importorskip("distributed")
 
@@ -172,14 +173,29 @@ def test_run_keys_and_conditions():
     assert Condition.from_fields(json.loads(json.dumps(stairs.fields()))) == stairs
 
 
+def test_com_observer_keys_and_conditions():
+    """The kinematic CoM keeps the old key; the observer is a grid dimension, innermost."""
+    spec = CampaignSpec(heights=(0.04,), com_observers=("kinematic", "zmp"))
+    kinematic, zmp = spec.conditions()
+    assert kinematic.key() == "terrain=random-steps;height_m=0.04;landing=pi;feet=pcfs;noise=0.0"
+    assert zmp.key() == kinematic.key() + ";com_observer=zmp"
+    assert Condition.from_fields(json.loads(json.dumps(zmp.fields()))) == zmp
+    legacy_row = {"terrain": "random-steps", "height_m": 0.04, "landing": "pi"}
+    legacy_row |= {"feet": "pcfs", "noise": 0.0}  # written before the option
+    assert Condition.from_fields(legacy_row) == kinematic
+    with pytest.raises(InvalidParameterError, match="CoM observer: 'imu'"):
+        CampaignSpec(heights=(0.04,), com_observers=("imu",))
+
+
 def test_run_episode_passes_the_run_on(monkeypatch):
     import biped.episodes
     from biped.stress import run_episode
 
-    calls = []
+    calls, observers = [], []
 
     def fake_course(terrain, height, seed, **kwargs):
         calls.append((terrain, height, seed, kwargs["run"], kwargs["count"]))
+        observers.append(kwargs["stabilizer"].com_observer)
         raise RuntimeError("stop here")
 
     monkeypatch.setattr(biped.episodes, "run_course", fake_course)
@@ -188,6 +204,9 @@ def test_run_episode_passes_the_run_on(monkeypatch):
     with pytest.raises(RuntimeError, match="stop here"):
         run_episode(Condition("stairs", 0.03, "pi", "pcfs", 0.0), 7, None)
     assert calls == [("stairs", 0.03, 7, 0.4, 2), ("stairs", 0.03, 7, None, None)]
+    with pytest.raises(RuntimeError, match="stop here"):
+        run_episode(Condition("flat", 0.0, "pi", "pcfs", 0.0, com_observer="zmp"), 1, None)
+    assert observers == [None, None, WALKING_OBSERVER_GAINS]
 
 
 def test_cli_run_reaches_the_conditions_and_the_table(tmp_path, capsys):
@@ -202,6 +221,11 @@ def test_cli_run_reaches_the_conditions_and_the_table(tmp_path, capsys):
     stairs = ["--terrain", "stairs", "--count", "3", "--out", str(tmp_path / "stairs")]
     assert main_for_tests([*argv, *stairs], episode_fn=fake_episode) == 0
     assert "| stairs, run 0.35 m, 3 stairs | 2 | pi |" in capsys.readouterr().out
+    observed = ["--com-observer", "kinematic,zmp", "--out", str(tmp_path / "observed")]
+    assert main_for_tests([*argv, *observed], episode_fn=fake_episode) == 0
+    out = capsys.readouterr().out
+    assert "| random-steps, run 0.35 m | 2 | pi |" in out
+    assert "| random-steps, run 0.35 m, zmp CoM observer | 2 | pi |" in out
 
 
 @pytest.mark.parametrize(

@@ -10,7 +10,17 @@ from biped.kinematics import load_placo_robot
 from biped.sim import Push
 from pcfs.errors import InvalidParameterError
 from pcfs.landing import ComplianceController, PIController, PIDController
-from walking import DcmStabilizer, GaitParams, WalkCommand, WalkPlanner, planar
+from walking import (
+    WALKING_OBSERVER_GAINS,
+    ComObserver,
+    ComObserverGains,
+    DcmStabilizer,
+    GaitParams,
+    WalkCommand,
+    WalkPlanner,
+    check_com_observer,
+    planar,
+)
 from walking.landing import FootLanding, LandingParams, LandingRecord
 
 
@@ -26,6 +36,87 @@ def test_step_from_command():
     gait = GaitParams()
     assert gait.step_duration == pytest.approx(0.5)
     assert WalkCommand(0.2, 0.1, 0.3).step(gait) == pytest.approx((0.1, 0.05, 0.15))
+
+
+@pytest.mark.parametrize(
+    "kwargs, fragment",
+    [
+        ({"position": 1.5}, r"observer position gain: 1.5 \(must be in \[0, 1\]\)"),
+        ({"position": float("nan")}, "position gain: nan"),
+        ({"velocity": -1.0}, r"observer velocity gain \[1/s\]: -1.0"),
+    ],
+)
+def test_observer_gains_name_the_bad_value(kwargs, fragment):
+    with pytest.raises(InvalidParameterError, match=fragment):
+        ComObserverGains(**kwargs)
+
+
+def test_com_observer_names_and_the_stabilizer_field():
+    assert check_com_observer("zmp") == "zmp"
+    with pytest.raises(InvalidParameterError, match="'foo' .must be one of kinematic, zmp"):
+        check_com_observer("foo")
+    with pytest.raises(InvalidParameterError, match="ComObserverGains or None"):
+        DcmStabilizer(com_observer="zmp")
+    with pytest.raises(InvalidParameterError, match="omega"):
+        ComObserver(0.0, 0.005)
+
+
+def test_observer_is_still_at_rest_over_its_zmp():
+    """Zero error: CoM over the ZMP, kinematic CoM where the observer is, no velocity."""
+    obs = ComObserver(3.86, 0.005, WALKING_OBSERVER_GAINS)
+    c = np.array([0.12, -0.03, 0.66])
+    obs.reset(c, np.zeros(3))
+    for _ in range(100):
+        c_hat, v_hat = obs.update(c, c[:2].copy())
+    np.testing.assert_array_equal(c_hat, c[:2])
+    np.testing.assert_array_equal(v_hat, np.zeros(2))
+
+
+def test_observer_without_correction_integrates_the_lipm():
+    """With both gains zero the observer is the LIPM driven by the ZMP, integrated once a
+    period (explicit Euler). Against the closed form of ``c̈ = ω² (c - p)`` from
+    ``c(0) - p = d``, ``ċ(0) = v0``: ``c(t) = p + d cosh(ωt) + (v0/ω) sinh(ωt)``. Euler's
+    relative error after ``t`` is about ``ω² T t / 2`` = 3.7e-4 here; tolerance 1e-3."""
+    omega, dt, steps = 3.86, 1e-4, 5000
+    obs = ComObserver(omega, dt, ComObserverGains(position=0.0, velocity=0.0))
+    p, d, v0 = np.array([0.05, 0.0]), np.array([0.01, -0.004]), np.array([0.02, 0.01])
+    obs.reset(p + d, v0)
+    for _ in range(steps):
+        c_hat, v_hat = obs.update(np.zeros(2), p)  # the kinematic CoM is not looked at
+    t = steps * dt
+    c_true = p + d * np.cosh(omega * t) + v0 / omega * np.sinh(omega * t)
+    v_true = d * omega * np.sinh(omega * t) + v0 * np.cosh(omega * t)
+    np.testing.assert_allclose(c_hat, c_true, rtol=1e-3)
+    np.testing.assert_allclose(v_hat, v_true, rtol=1e-3)
+
+
+def test_observer_without_a_zmp_follows_the_kinematic_ramp():
+    """No ZMP (the feet unloaded): the observer is a type-2 loop on the kinematic CoM, so
+    a CoM moving at a constant velocity ``V`` is tracked with no velocity error once the
+    transient has died (both poles decay by 0.71 a period with these gains). Its steady
+    state, from the update equations with ``v̂ = V``: ``L_c (V T - δ) = 0``, so the CoM
+    estimate leads the kinematic one by ``δ = V T``, one period."""
+    dt, velocity = 0.005, np.array([0.2, -0.05])
+    obs = ComObserver(3.86, dt, WALKING_OBSERVER_GAINS)
+    obs.reset(np.zeros(2), np.zeros(2))
+    for k in range(1, 400):
+        c = velocity * k * dt
+        c_hat, v_hat = obs.update(c, None)
+    np.testing.assert_allclose(v_hat, velocity, atol=1e-9)
+    np.testing.assert_allclose(c_hat, c + velocity * dt, atol=1e-9)
+
+
+def test_walks_with_the_spring_zmp_observer():
+    """The stabilizer's CoM from the spring-ZMP observer: a flat walk does not fall, and it
+    is another walk than the kinematic one (the observer is in the loop)."""
+    observed = run_walk(
+        WalkCommand(0.2),
+        duration=4.0,
+        stabilizer=DcmStabilizer(com_observer=WALKING_OBSERVER_GAINS),
+    )
+    kinematic = run_walk(WalkCommand(0.2), duration=4.0)
+    assert not observed.fell and observed.distance_m > 0.5
+    assert observed.distance_m != kinematic.distance_m
 
 
 def test_stabilizer_is_zero_at_zero_error_and_opposes_the_dcm():

@@ -26,6 +26,7 @@ from biped.sensing import Snapshot
 from biped.wbc import WholeBodyIK
 from walking.gait import GaitParams, WalkCommand
 from walking.landing import FootLanding, LandingParams, LandingRecord
+from walking.observer import ComObserver
 from walking.planner import PlannedTargets, WalkPlanner
 from walking.stabilizer import DcmStabilizer
 
@@ -88,6 +89,11 @@ class WalkingController:
         self.weight = float(self.ik.robot.total_mass()) * 9.81  # [N]
         self.targets: PlannedTargets | None = None
         self.c_cmd = np.zeros(3)
+        self.observer = (
+            None
+            if stabilizer.com_observer is None
+            else ComObserver(self.planner.omega, dt, stabilizer.com_observer)
+        )
         self.tau = 0.0  # the plan's clock [s]
         self._last_wait = -math.inf  # when the plan's clock last waited (τ) [s]
         self.landings: list[LandingRecord] = []
@@ -147,7 +153,18 @@ class WalkingController:
         # step in the command drops the robot into free fall for tens of milliseconds.
         com_z = float(self.planner.trajectory.get_p_world_CoM(self.tau)[2])
         self._com_height = float(estimate.p_world_com[2]) - com_z
+        if self.observer is not None:
+            self.observer.reset(estimate.p_world_com, estimate.v_world_com)
         return self.step(snapshot, estimate, advance=False)
+
+    def _com_state(self, estimate: RobotEstimate) -> tuple[NDArray, NDArray]:
+        """CoM [m] and CoM velocity [m/s] for the stabilizer: the estimator's, or observed."""
+        if self.observer is None:
+            return estimate.p_world_com, estimate.v_world_com
+        c_hat, v_hat = self.observer.update(estimate.p_world_com, estimate.zmp)
+        p_com, v_com = estimate.p_world_com.copy(), estimate.v_world_com.copy()
+        p_com[:2], v_com[:2] = c_hat, v_hat
+        return p_com, v_com
 
     # ----------------------------------------------------------------- the plan's clock
     def _advance_clock(self) -> None:
@@ -177,9 +194,10 @@ class WalkingController:
         tau = self.tau
         omega = self.planner.omega
         dcm_error = None
+        p_com, v_com = self._com_state(estimate)
         if self.targets is not None:
             plan = self.targets
-            dcm_error = (estimate.p_world_com[:2] + estimate.v_world_com[:2] / omega) - (
+            dcm_error = (p_com[:2] + v_com[:2] / omega) - (
                 plan.p_world_CoM[:2] + plan.v_world_CoM[:2] / omega
             )
         if tau - self._last_wait < self.landing_params.adjust_hold:
@@ -193,8 +211,8 @@ class WalkingController:
         self.c_cmd = self.stabilizer.com_command(
             target.p_world_CoM,
             target.v_world_CoM,
-            estimate.p_world_com,
-            estimate.v_world_com,
+            p_com,
+            v_com,
             self.planner.omega,
         )
         self.c_cmd[2] += self._com_height

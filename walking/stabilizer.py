@@ -6,6 +6,11 @@ by the estimator (IMU orientation, leg kinematics from the loaded feet, spring Z
 estimate) is driven back to the plan's by moving the commanded CoM against the error::
 
     c_cmd = c_plan - K_ξ (ξ - ξ_plan),   |c_cmd - c_plan| <= max_offset
+
+``c`` and ``ċ`` are the estimator's (leg kinematics, and a filtered finite difference of
+them) unless ``com_observer`` is set: then they come from a LIPM observer driven by the
+ZMP that the toe springs measure (:class:`walking.observer.ComObserver`), as the standing
+balance's do.
 """
 
 from __future__ import annotations
@@ -15,21 +20,28 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from pcfs.errors import check_non_negative, check_positive
+from pcfs.errors import InvalidParameterError, check_non_negative, check_positive
+from walking.observer import ComObserverGains
 
 __all__ = ["DcmStabilizer"]
 
 
 @dataclass(frozen=True)
 class DcmStabilizer:
-    """DCM feedback gain and bound."""
+    """DCM feedback gain and bound, and where the CoM and its velocity come from."""
 
     gain: float = 1.0  # K_ξ [-]
     max_offset: float = 0.05  # [m]
+    # None: the estimator's kinematic CoM and velocity; gains: the spring-ZMP observer's.
+    com_observer: ComObserverGains | None = None
 
     def __post_init__(self) -> None:
         check_non_negative("stabilizer gain", self.gain)
         check_positive("stabilizer max offset [m]", self.max_offset)
+        if self.com_observer is not None and not isinstance(self.com_observer, ComObserverGains):
+            raise InvalidParameterError(
+                "stabilizer com_observer", self.com_observer, "ComObserverGains or None"
+            )
 
     def com_command(
         self, c_plan: NDArray, v_plan: NDArray, c: NDArray, v: NDArray, omega: float
