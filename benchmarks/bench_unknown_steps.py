@@ -21,6 +21,8 @@ import time
 
 from _pool import check_counts, run_tasks
 
+from walking.observer import COM_OBSERVERS
+
 STRIDE = 0.2  # one stride of the default gait: two 0.1 m steps [m]
 
 
@@ -60,7 +62,7 @@ def main() -> None:
     parser.add_argument("--feet", default="pcfs")
     parser.add_argument("--positions", type=int, default=8)
     parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--com-observer", default="kinematic", choices=("kinematic", "zmp"))
+    parser.add_argument("--com-observer", default="kinematic", choices=tuple(COM_OBSERVERS))
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     check_counts(parser, args, "positions", "workers")

@@ -13,7 +13,7 @@ from biped.estimation import StateEstimator
 from biped.model import BipedModelParams, compile_scene
 from biped.sim import BipedSim, Push
 from biped.truth import GroundContacts
-from pcfs.errors import InvalidParameterError, check_non_negative, check_positive
+from pcfs.errors import check_at_most, check_non_negative, check_positive
 
 __all__ = [
     "IMPACT_WINDOW",
@@ -36,9 +36,8 @@ MAX_DURATION = 3600.0
 
 
 def _check_duration(duration: float) -> float:
-    if check_positive("duration [s]", duration) > MAX_DURATION:
-        raise InvalidParameterError("duration [s]", duration, f"<= {MAX_DURATION:g}")
-    return float(duration)
+    check_positive("duration [s]", duration)
+    return float(check_at_most("duration [s]", duration, MAX_DURATION))
 
 
 class _Figures:

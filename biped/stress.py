@@ -39,7 +39,7 @@ from typing import IO, Any, NamedTuple
 
 from biped.errors import BipedError
 from pcfs.clitools import EXIT_USAGE, UsageParser, check_output_dir, json_ready
-from pcfs.errors import InvalidParameterError, PcfsError, check_finite
+from pcfs.errors import InvalidParameterError, PcfsError, check_at_most, check_finite
 
 __all__ = [
     "FEET",
@@ -210,8 +210,7 @@ class CampaignSpec:
         set_(self, "terrains", _check_names("terrain", self.terrains, TERRAINS))
         set_(self, "heights", _check_levels("step height [m]", self.heights))
         for height in self.heights:
-            if height > MAX_HEIGHT:
-                raise InvalidParameterError("step height [m]", height, f"<= {MAX_HEIGHT:g}")
+            check_at_most("step height [m]", height, MAX_HEIGHT)
         set_(self, "landings", _check_names("landing", self.landings, LANDINGS))
         set_(self, "feet", _check_names("feet", self.feet, FEET))
         set_(self, "noises", _check_levels("noise", self.noises))

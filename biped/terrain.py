@@ -19,6 +19,7 @@ import numpy as np
 
 from pcfs.errors import (
     InvalidParameterError,
+    check_at_most,
     check_finite,
     check_non_negative,
     check_positive,
@@ -340,8 +341,8 @@ def make_terrain(
     """
     if name not in TERRAINS:
         raise InvalidParameterError("terrain", name, f"one of {', '.join(TERRAINS)}")
-    if check_non_negative("terrain height [m]", height) > MAX_HEIGHT:
-        raise InvalidParameterError("terrain height [m]", height, f"<= {MAX_HEIGHT:g}")
+    check_non_negative("terrain height [m]", height)
+    check_at_most("terrain height [m]", height, MAX_HEIGHT)
     check_seed("terrain seed", seed)
     check_positive("terrain distance [m]", check_finite("terrain distance [m]", distance))
     if not 0.0 < angle < math.radians(30.0):

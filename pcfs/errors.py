@@ -16,6 +16,7 @@ __all__ = [
     "OutputPathError",
     "PcfsError",
     "UnknownControllerError",
+    "check_at_most",
     "check_finite",
     "check_non_negative",
     "check_positive",
@@ -95,6 +96,13 @@ def check_non_negative(name: str, value: float) -> float:
     value = check_finite(name, value)
     if value < 0.0:
         raise InvalidParameterError(name, value, ">= 0")
+    return value
+
+
+def check_at_most(name: str, value: float, limit: float) -> float:
+    """Return ``value``, or raise if it is over ``limit`` (an upper bound of a range)."""
+    if value > limit:
+        raise InvalidParameterError(name, value, f"<= {limit:g}")
     return value
 
 

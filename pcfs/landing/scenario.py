@@ -20,6 +20,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from pcfs.errors import (
     InvalidParameterError,
+    check_at_most,
     check_finite,
     check_non_negative,
     check_positive,
@@ -67,8 +68,8 @@ class LandingScenario:
         check_positive("descent duration [s]", self.descent_duration)
         check_non_negative("force ramp duration [s]", self.force_ramp_duration)
         check_positive("F_rmax [N]", self.force_ref_max)
-        if check_positive("duration [s]", self.duration) > MAX_DURATION:
-            raise InvalidParameterError("duration [s]", self.duration, f"<= {MAX_DURATION:g}")
+        check_positive("duration [s]", self.duration)
+        check_at_most("duration [s]", self.duration, MAX_DURATION)
         check_seed("noise seed", self.seed)
         fraction = check_finite("control start fraction [-]", self.control_start_fraction)
         if not 0.0 <= fraction <= 1.0:
