@@ -559,6 +559,39 @@ def test_a_support_toe_that_stops_bearing_is_felt_anew(walker):
     assert walker.felt["right"] == pytest.approx(0.024, abs=1e-12)
 
 
+def test_a_bouncing_foot_keeps_its_felt_toes_for_refeel_delay(walker):
+    """With refeel_delay 20 ms (four 5 ms periods) a foot felt at 0.040 m that bounces
+    (no toe bearing for four periods) keeps its felt toes; bearing again with the odometry
+    5 mm high (0.045 m) its offset takes the drift: the odometry correction is -5 mm and
+    no toe is re-felt. A fifth period off forgets them, as one period does with the default
+    delay of 0 (the test before)."""
+    from walking import WalkingController
+    from walking.landing import LandingParams
+
+    bouncy = WalkingController(landing=LandingParams(refeel_delay=0.02))
+    assert bouncy.dt == 0.005
+    for periods, kept in ((4, True), (5, False)):
+        bouncy.felt_toes["right"] = np.full(4, 0.040)
+        bouncy._toe_offset["right"] = 0.0
+        bouncy._unloaded["right"] = np.zeros(4)
+        for _ in range(periods):
+            bouncy._fill_felt_toes(_stance_estimate([0.0] * 4, [0.050] * 4), "right")
+        assert np.isfinite(bouncy.felt_toes["right"]).all() == kept
+        bearing = _stance_estimate([100.0] * 4, [0.045] * 4)
+        bouncy._fill_felt_toes(bearing, "right")
+        if kept:
+            np.testing.assert_allclose(bouncy.felt_toes["right"], [0.040] * 4, atol=1e-12)
+            assert bouncy._odometry_correction(bearing, "right") == pytest.approx(-0.005)
+        else:
+            assert np.isnan(bouncy.felt_toes["right"]).all()
+            assert bouncy._odometry_correction(bearing, "right") is None
+    walker.felt_toes["right"] = np.full(4, 0.040)
+    walker._fill_felt_toes(_stance_estimate([0.0] * 4, [0.050] * 4), "right")
+    assert np.isnan(walker.felt_toes["right"]).all()
+    with pytest.raises(InvalidParameterError, match="refeel_delay"):
+        LandingParams(refeel_delay=-0.01)
+
+
 def test_a_support_toe_that_slides_while_bearing_is_felt_anew(walker):
     """A foot straddles a step's edge: front toes felt on the top (0.040 m), rear toes on
     the lower level (0.000 m), the odometry 2 mm high (offset felt - z = -2 mm). The front

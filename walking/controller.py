@@ -117,6 +117,8 @@ class WalkingController:
         self._correction = 0.0  # felt minus odometry height, last support foot's [m]
         # Per support foot, the offset felt − z of its toes that stand still [m].
         self._toe_offset = {side: 0.0 for side in FOOT_SIDES}
+        # Per support foot, how long each toe has been below refeel_force [s].
+        self._unloaded = {side: np.zeros(len(TOES)) for side in FOOT_SIDES}
         # Servo stiffness scale per joint (JOINT_NAMES order), asked of the robot.
         self.servo_scale = np.ones(len(JOINT_NAMES))
         self._frozen = False  # the landing foot is held (force control ended)
@@ -140,6 +142,7 @@ class WalkingController:
             z = estimate.contacts[side][:, 2].copy()
             self.felt_toes[side] = z
             self._toe_offset[side] = 0.0
+            self._unloaded[side] = np.zeros(len(TOES))
             h = _weighted_height(z, estimate.feet[side].forces, _loaded_toes(estimate, side))
             heights[side] = float(z.mean()) if h is None else h
         self._ground0 = 0.5 * (heights["left"] + heights["right"])
@@ -452,12 +455,12 @@ class WalkingController:
     def _fill_felt_toes(self, estimate: RobotEstimate, side: str) -> None:
         """Feel the newly loaded toes of a support foot against its toes already felt.
 
-        A toe that stops bearing (below ``refeel_force``: it lifted, or slipped off a step
-        edge) is forgotten, and felt anew when it bears again: the felt ground stays the
-        ground the toes stand on. Without this a toe that slipped down keeps its old,
-        higher felt height, the next landing is measured against it, and the felt
-        ground ratchets upward over a course. The foot's felt height (the next landing's
-        prediction) then includes the toes felt anew.
+        A toe that stops bearing (below ``refeel_force`` for longer than ``refeel_delay``:
+        it lifted, or slipped off a step edge) is forgotten, and felt anew when it bears
+        again: the felt ground stays the ground the toes stand on. Without this a toe that
+        slipped down keeps its old, higher felt height, the next landing is measured
+        against it, and the felt ground ratchets upward over a course. The foot's felt
+        height (the next landing's prediction) then includes the toes felt anew.
 
         A toe that moves against the ground while it bears (it slides down a step's riser,
         or rolls over a corner) is felt anew too. Every toe that stands still on the ground
@@ -471,7 +474,11 @@ class WalkingController:
         """
         felt = self.felt_toes[side]
         forces = np.asarray(estimate.feet[side].forces, dtype=float)
-        felt[forces < self.landing_params.refeel_force] = np.nan
+        below = forces < self.landing_params.refeel_force
+        self._unloaded[side] = np.where(below, self._unloaded[side] + self.dt, 0.0)
+        # Forgotten once below for longer than refeel_delay (at once when it is 0); the
+        # tolerance keeps a delay of n periods n periods long despite the float sum.
+        felt[below & (self._unloaded[side] > self.landing_params.refeel_delay + 1e-9)] = np.nan
         loaded = _loaded_toes(estimate, side)
         known = loaded & np.isfinite(felt)
         new = loaded & ~np.isfinite(felt)
@@ -538,6 +545,7 @@ class WalkingController:
                 self.felt[stance] = rec.felt_height
                 self.felt_toes[stance] = self._felt_candidate.copy()
                 self._toe_offset[stance] = self._felt_offset
+                self._unloaded[stance] = np.zeros(len(TOES))
                 if not self._frozen:
                     T = (
                         self.targets.T_world_left

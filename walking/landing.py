@@ -98,6 +98,9 @@ class LandingParams:
     conform_time: float = 0.15  # longest wait for all four toes to touch [s]
     max_tilt: float = 0.35  # largest stance foot tilt from the plan [rad]
     refeel_force: float = 5.0  # a support toe below this load is felt anew when it bears [N]
+    # ... once it has been below it for longer than this (0: at once; a bounce of a few
+    # control periods keeps its felt toes, and the foot's offset re-anchors the odometry) [s]
+    refeel_delay: float = 0.0
     slip_tolerance: float = 0.003  # a support toe this far off its foot's offset is re-felt [m]
     retilt_threshold: float = 0.03  # stance foot tilt error that re-takes its tilt [rad]
     retilt_time_constant: float = 0.03  # stance tilt following the measured one [s]
@@ -116,6 +119,7 @@ class LandingParams:
             "adjust_hold",
             "retilt_threshold",
             "refeel_force",
+            "refeel_delay",
             "slip_tolerance",
         ):
             check_non_negative(name, getattr(self, name))
