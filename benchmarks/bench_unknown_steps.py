@@ -34,9 +34,9 @@ def distances(positions: int, start: float = 1.0) -> list[float]:
 def episode(args: tuple) -> dict:
     terrain, height, landing, feet, distance, observer = args
     from biped.episodes import run_course
-    from walking import COM_OBSERVERS, DcmStabilizer
+    from walking import DcmStabilizer
 
-    stabilizer = DcmStabilizer(com_observer=COM_OBSERVERS[observer])
+    stabilizer = DcmStabilizer.with_com_observer(observer)
     result = run_course(
         terrain, height, landing=landing, feet=feet, distance=distance, stabilizer=stabilizer
     )

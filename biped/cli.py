@@ -146,10 +146,10 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     from biped.errors import BipedError
     from biped.sim import Push
     from biped.terrain import DEFAULT_RUNS, DEFAULT_STAIRS, make_terrain
-    from walking import COM_OBSERVERS, DcmStabilizer, WalkCommand, check_com_observer
+    from walking import DcmStabilizer, WalkCommand
     from walking.landing import LandingParams
 
-    stabilizer = DcmStabilizer(com_observer=COM_OBSERVERS[check_com_observer(args.com_observer)])
+    stabilizer = DcmStabilizer.with_com_observer(args.com_observer)
     terrain = make_terrain(
         args.terrain,
         args.height,

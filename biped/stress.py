@@ -311,7 +311,7 @@ def classify(result: Any) -> EpisodeOutcome:
 def run_episode(condition: Condition, seed: int, duration: float | None) -> EpisodeOutcome:
     """The real episode: :func:`biped.episodes.run_course` on ``condition``, classified."""
     from biped.episodes import run_course
-    from walking import COM_OBSERVERS, DcmStabilizer
+    from walking import DcmStabilizer
 
     result = run_course(
         condition.terrain,
@@ -323,7 +323,7 @@ def run_episode(condition: Condition, seed: int, duration: float | None) -> Epis
         duration=duration,
         run=condition.run,
         count=condition.count,
-        stabilizer=DcmStabilizer(com_observer=COM_OBSERVERS[condition.com_observer]),
+        stabilizer=DcmStabilizer.with_com_observer(condition.com_observer),
     )
     return classify(result)
 

@@ -96,7 +96,7 @@ def main() -> None:
             args.duration,
             terrain=COURSE,
             landing=args.landing,
-            stabilizer=DcmStabilizer(com_observer=COM_OBSERVERS[args.com_observer]),
+            stabilizer=DcmStabilizer.with_com_observer(args.com_observer),
             frame_callback=video,
         )
     except PcfsError as error:

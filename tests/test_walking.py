@@ -57,6 +57,10 @@ def test_com_observer_names_and_the_stabilizer_field():
         check_com_observer("foo")
     with pytest.raises(InvalidParameterError, match="ComObserverGains or None"):
         DcmStabilizer(com_observer="zmp")
+    assert DcmStabilizer.with_com_observer("zmp").com_observer == WALKING_OBSERVER_GAINS
+    assert DcmStabilizer.with_com_observer("kinematic") == DcmStabilizer()
+    with pytest.raises(InvalidParameterError, match="'imu' .must be one of kinematic, zmp"):
+        DcmStabilizer.with_com_observer("imu")
     with pytest.raises(InvalidParameterError, match="omega"):
         ComObserver(0.0, 0.005)
 

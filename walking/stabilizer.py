@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pcfs.errors import InvalidParameterError, check_non_negative, check_positive
-from walking.observer import ComObserverGains
+from walking.observer import COM_OBSERVERS, ComObserverGains, check_com_observer
 
 __all__ = ["DcmStabilizer"]
 
@@ -34,6 +34,15 @@ class DcmStabilizer:
     max_offset: float = 0.05  # [m]
     # None: the estimator's kinematic CoM and velocity; gains: the spring-ZMP observer's.
     com_observer: ComObserverGains | None = None
+
+    @classmethod
+    def with_com_observer(cls, name: str) -> DcmStabilizer:
+        """The default stabilizer with the CoM source named ``name`` (``--com-observer``).
+
+        Raises:
+            InvalidParameterError: ``name`` is not one of :data:`walking.COM_OBSERVERS`.
+        """
+        return cls(com_observer=COM_OBSERVERS[check_com_observer(name)])
 
     def __post_init__(self) -> None:
         check_non_negative("stabilizer gain", self.gain)
