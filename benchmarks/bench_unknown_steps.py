@@ -8,9 +8,11 @@ touchdown force and the worst felt-height error.
 
     python benchmarks/bench_unknown_steps.py [--terrain step-up,step-down]
         [--heights 0.04] [--landing pi,off] [--feet pcfs] [--positions 8] [--workers 2]
-        [--com-observer kinematic] [--json]
+        [--com-observer kinematic|zmp] [--json]
 
-``--com-observer zmp`` walks with the stabilizer's CoM from the spring-ZMP observer.
+Each foot walks with its default CoM source (the spring-ZMP observer on PCFS feet, the
+leg kinematics on rigid ones; :data:`biped.model.DEFAULT_COM_OBSERVERS`) unless
+``--com-observer`` names one for all.
 """
 
 from __future__ import annotations
@@ -34,8 +36,10 @@ def distances(positions: int, start: float = 1.0) -> list[float]:
 def episode(args: tuple) -> dict:
     terrain, height, landing, feet, distance, observer = args
     from biped.episodes import run_course
+    from biped.model import default_com_observer
     from walking import DcmStabilizer
 
+    observer = default_com_observer(feet) if observer is None else observer
     stabilizer = DcmStabilizer.with_com_observer(observer)
     result = run_course(
         terrain, height, landing=landing, feet=feet, distance=distance, stabilizer=stabilizer
@@ -45,6 +49,7 @@ def episode(args: tuple) -> dict:
         "height_m": height,
         "landing": landing,
         "feet": feet,
+        "com_observer": observer,
         "distance_m": distance,
         "crossed": result.crossed,
         "fall_time_s": result.fall_time_s,
@@ -62,7 +67,11 @@ def main() -> None:
     parser.add_argument("--feet", default="pcfs")
     parser.add_argument("--positions", type=int, default=8)
     parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--com-observer", default="kinematic", choices=tuple(COM_OBSERVERS))
+    parser.add_argument(
+        "--com-observer",
+        choices=tuple(COM_OBSERVERS),
+        help="the stabilizer's CoM (default: zmp on pcfs feet, kinematic on rigid ones)",
+    )
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     check_counts(parser, args, "positions", "workers")
@@ -84,10 +93,10 @@ def main() -> None:
     rows = run_tasks(episode, tasks, args.workers)
     groups: dict[tuple, list[dict]] = {}
     for row in rows:
-        key = (row["terrain"], row["height_m"], row["landing"], row["feet"])
+        key = (row["terrain"], row["height_m"], row["landing"], row["feet"], row["com_observer"])
         groups.setdefault(key, []).append(row)
     summary = []
-    for (terrain, h, landing, feet), group in groups.items():
+    for (terrain, h, landing, feet, observer), group in groups.items():
         peaks = [r["peak_impact_N"] for r in group if r["peak_impact_N"] is not None]
         errors = [
             r["max_landing_height_error_m"]
@@ -100,6 +109,7 @@ def main() -> None:
                 "height_m": h,
                 "landing": landing,
                 "feet": feet,
+                "com_observer": observer,
                 "crossed": sum(r["crossed"] for r in group),
                 "positions": len(group),
                 "crossed_at_m": [r["distance_m"] for r in group if r["crossed"]],
@@ -109,7 +119,9 @@ def main() -> None:
         )
     wall = time.perf_counter() - start
     if args.json:
-        out = {"com_observer": args.com_observer, "wall_time_s": wall, "conditions": summary}
+        observers = sorted({s["com_observer"] for s in summary})
+        observer = observers[0] if len(observers) == 1 else "by feet"
+        out = {"com_observer": observer, "wall_time_s": wall, "conditions": summary}
         print(json.dumps({**out, "episodes": rows}))
         return
     print(f"{'terrain':10s} {'h [m]':>6s} {'landing':8s} {'feet':5s} crossed  peak [N]  felt err")

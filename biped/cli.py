@@ -144,12 +144,14 @@ def _cmd_walk(args: argparse.Namespace) -> int:
 
     from biped.episodes import run_walk
     from biped.errors import BipedError
+    from biped.model import default_com_observer
     from biped.sim import Push
     from biped.terrain import DEFAULT_RUNS, DEFAULT_STAIRS, make_terrain
     from walking import DcmStabilizer, WalkCommand
     from walking.landing import LandingParams
 
-    stabilizer = DcmStabilizer.with_com_observer(args.com_observer)
+    observer = default_com_observer(args.feet) if args.com_observer is None else args.com_observer
+    stabilizer = DcmStabilizer.with_com_observer(observer)
     terrain = make_terrain(
         args.terrain,
         args.height,
@@ -197,7 +199,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         "vy": args.vy,
         "yaw_rate": args.yaw_rate,
         "seed": args.seed,
-        "com_observer": args.com_observer,
+        "com_observer": observer,
         **result.metrics(),
     }
     failures = _write_video(video, out)
@@ -300,9 +302,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--feet", default="pcfs", help="pcfs (spring toes) or rigid")
     p.add_argument(
         "--com-observer",
-        default="kinematic",
         help="the stabilizer's CoM velocity: kinematic (leg odometry) or zmp (a LIPM observer "
-        "driven by the spring ZMP)",
+        "driven by the spring ZMP); default: zmp on pcfs feet, kinematic on rigid ones",
     )
     p.add_argument(
         "--noise", type=float, default=0.0, help="sensor noise scale (0: exact, 1: nominal)"

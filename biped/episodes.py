@@ -10,7 +10,7 @@ import numpy as np
 
 from biped.balance import BalanceGains, StandingBalance
 from biped.estimation import StateEstimator
-from biped.model import BipedModelParams, compile_scene
+from biped.model import BipedModelParams, compile_scene, default_com_observer
 from biped.sim import BipedSim, Push
 from biped.truth import GroundContacts
 from pcfs.errors import check_at_most, check_non_negative, check_positive
@@ -228,7 +228,8 @@ def run_walk(
             the controller is not told about it.
         push: A push on the pelvis, or None.
         gait: :class:`walking.GaitParams`.
-        stabilizer: :class:`walking.DcmStabilizer`.
+        stabilizer: :class:`walking.DcmStabilizer` (default: its defaults, with the CoM
+            source of ``feet``, :func:`biped.model.default_com_observer`).
         params: Model parameters (default: those of ``feet``).
         control_dt: Control period [s].
         stand_time: Standing before the first step [s].
@@ -249,7 +250,8 @@ def run_walk(
 
     command = WalkCommand() if command is None else command
     gait = GaitParams() if gait is None else gait
-    stabilizer = DcmStabilizer() if stabilizer is None else stabilizer
+    if stabilizer is None:
+        stabilizer = DcmStabilizer.with_com_observer(default_com_observer(feet))
     landing = LandingParams(mode=landing) if isinstance(landing, str) else landing
     params = BipedModelParams.for_feet(feet) if params is None else params
     _check_duration(duration)

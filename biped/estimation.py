@@ -101,6 +101,11 @@ class StateEstimator:
             [m/N]. The default is the scenes' rigid ground (MuJoCo contacts with a 4 ms
             time constant) as measured under the toes of a walking G1: the median of
             penetration over normal force, 3.6e-6 m/N (0.36 mm under a 100 N toe).
+        hold_foot: With no toe anchored (a foot bouncing off as the other lifts, or both
+            in flight), move the base so that the foot that bore the most at the last
+            anchored update stays still, rather than the base (False: the base stands
+            still). Over sixteen unknown steps of ±4 cm, three landings felt 12 to 15 mm
+            off after such a bounce with the base held; with the foot held, 2.5 to 2.7 mm.
     """
 
     def __init__(
@@ -113,6 +118,7 @@ class StateEstimator:
         toe_load_off: float = 6.0,
         slip_tolerance: float = 1.0e-3,
         ground_compliance: float = 3.6e-6,
+        hold_foot: bool = True,
     ) -> None:
         self.foot = foot
         self.dt = check_positive("estimator dt [s]", dt)
@@ -125,6 +131,9 @@ class StateEstimator:
             )
         self.slip_tolerance = check_positive("slip_tolerance [m]", slip_tolerance)
         self.ground_compliance = check_non_negative("ground_compliance [m/N]", ground_compliance)
+        if not isinstance(hold_foot, bool):
+            raise InvalidParameterError("hold_foot", hold_foot, "True or False")
+        self.hold_foot = hold_foot
         cutoff = check_positive("com_velocity_cutoff [rad/s]", com_velocity_cutoff)
         self.robot = load_placo_robot(foot)
         self._velocity = LowPassFilter(cutoff, dt, np.zeros(3))
@@ -132,6 +141,8 @@ class StateEstimator:
         self._last_relative: dict[str, NDArray] | None = None
         self._p_base = np.zeros(3)
         self._last_com: NDArray | None = None
+        self._last_feet: dict[str, NDArray] | None = None  # feet frames relative to the base
+        self._held_side: str | None = None  # the foot that bore most at the last anchored update
         self.estimate: RobotEstimate | None = None
 
     def reset(self, snapshot: Snapshot, p_world_base: NDArray) -> RobotEstimate:
@@ -140,6 +151,8 @@ class StateEstimator:
         self._anchored = self._no_anchors()
         self._last_relative = None
         self._last_com = None
+        self._last_feet = None
+        self._held_side = None
         self._velocity.output = np.zeros(3)
         return self.update(snapshot)
 
@@ -204,6 +217,14 @@ class StateEstimator:
             self._p_base = self._p_base + _robust_mean(
                 np.array(steps), np.array(weights), self.slip_tolerance
             )
+            self._held_side = max(FOOT_SIDES, key=lambda side: float(np.sum(loads[side])))
+        elif self.hold_foot and self._held_side is not None and self._last_feet is not None:
+            # No toe anchored: the foot that bore last stands still instead of the base.
+            side = self._held_side
+            self._p_base = self._p_base + (
+                self._last_feet[side][:3, 3] - self._relative_feet[side][:3, 3]
+            )
+        self._last_feet = {side: self._relative_feet[side].copy() for side in FOOT_SIDES}
         self._last_relative = relative
         p_base = self._p_base
         # CoM at the estimated state (the placo state has the base at the origin).

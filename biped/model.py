@@ -31,10 +31,12 @@ from biped.g1 import FOOT_SIDES, JOINT_NAMES, TOES, PcfsFootParams, g1_descripti
 from pcfs.errors import check_positive
 
 __all__ = [
+    "DEFAULT_COM_OBSERVERS",
     "FEET",
     "BipedModelParams",
     "ROBOT_GEOM_GROUP",
     "compile_scene",
+    "default_com_observer",
     "export_model",
     "robot_spec",
     "scene_spec",
@@ -43,6 +45,26 @@ __all__ = [
 
 #: ``--feet`` choices: the PCFS toes, or a rigid sole (:meth:`BipedModelParams.for_feet`).
 FEET = ("pcfs", "rigid")
+
+#: The walking stabilizer's CoM source for each of :data:`FEET`, a name of
+#: ``walking.COM_OBSERVERS``. PCFS feet feed their spring ZMP to a LIPM observer; rigid
+#: feet keep the leg kinematics: their toes, 20 times stiffer, leave more of the load to
+#: the sole's hull on an edge, which no toe senses, and a ZMP that misses it misleads the
+#: observer (4 cm fields, 20 seeds: 1 crossed with it, 11 without).
+DEFAULT_COM_OBSERVERS = {"pcfs": "zmp", "rigid": "kinematic"}
+
+
+def default_com_observer(feet: str) -> str:
+    """The walking stabilizer's CoM source for ``feet`` (:data:`DEFAULT_COM_OBSERVERS`).
+
+    Raises:
+        BipedError: ``feet`` is not one of :data:`FEET`; the message lists them.
+    """
+    try:
+        return DEFAULT_COM_OBSERVERS[feet]
+    except (KeyError, TypeError):
+        raise BipedError(f"unknown feet {feet!r} (known: {', '.join(FEET)})") from None
+
 
 ROBOT_GEOM_GROUP = 3  # collision geoms of the robot
 TOE_GEOM_GROUP = 4

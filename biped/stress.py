@@ -195,7 +195,9 @@ class CampaignSpec:
     duration: float | None = None  # simulated time per episode [s]; None: run_course's
     run: float | None = None  # stair / foothold / soft plate length [m]; None: each default
     count: int | None = None  # how many stairs; None: the default
-    com_observers: tuple[str, ...] = ("kinematic",)  # the stabilizer's CoM sources
+    # The stabilizer's CoM sources (walking.COM_OBSERVERS); None: each feet's default
+    # (biped.model.DEFAULT_COM_OBSERVERS: zmp on PCFS feet, kinematic on rigid ones).
+    com_observers: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         from biped.terrain import (
@@ -214,9 +216,11 @@ class CampaignSpec:
         set_(self, "landings", _check_names("landing", self.landings, LANDINGS))
         set_(self, "feet", _check_names("feet", self.feet, FEET))
         set_(self, "noises", _check_levels("noise", self.noises))
-        from walking import COM_OBSERVERS
+        if self.com_observers is not None:
+            from walking import COM_OBSERVERS
 
-        set_(self, "com_observers", _check_names("CoM observer", self.com_observers, COM_OBSERVERS))
+            observers = _check_names("CoM observer", self.com_observers, COM_OBSERVERS)
+            set_(self, "com_observers", observers)
         if isinstance(self.episodes, bool) or not isinstance(self.episodes, int):
             raise InvalidParameterError("episodes", self.episodes, "an integer >= 1")
         if self.episodes < 1:
@@ -246,26 +250,26 @@ class CampaignSpec:
         """The grid, terrain outermost and the CoM observer innermost.
 
         ``run`` goes to the terrains that have one (:data:`biped.terrain.DEFAULT_RUNS`),
-        ``count`` to the stairs.
+        ``count`` to the stairs; without ``com_observers``, each feet's CoM source
+        (:func:`biped.model.default_com_observer`).
         """
+        from biped.model import default_com_observer
         from biped.terrain import DEFAULT_RUNS
 
-        grid = itertools.product(
-            self.terrains,
-            self.heights,
-            self.landings,
-            self.feet,
-            self.noises,
-            self.com_observers,
-        )
+        grid = itertools.product(self.terrains, self.heights, self.landings, self.feet, self.noises)
         return [
             Condition(
-                *cell[:5],
+                *cell,
                 run=self.run if cell[0] in DEFAULT_RUNS else None,
                 count=self.count if cell[0] == "stairs" else None,
-                com_observer=cell[5],
+                com_observer=observer,
             )
             for cell in grid
+            for observer in (
+                (default_com_observer(cell[3]),)
+                if self.com_observers is None
+                else self.com_observers
+            )
         ]
 
     def tasks(self) -> list[tuple[Condition, int]]:
@@ -585,14 +589,21 @@ def _sort_key(c: Condition) -> tuple:
 
 
 def _label(entry: Mapping[str, Any]) -> str:
-    """A summary entry's terrain, with its run and count if given (old entries have none)."""
+    """A summary entry's terrain, with its run, count and CoM observer where given.
+
+    Old entries have no run or count, and their CoM observer is the kinematic one; the
+    observer is named only where it is not the feet's default.
+    """
+    from biped.model import DEFAULT_COM_OBSERVERS
+
     label = entry["terrain"]
     if entry.get("run_m") is not None:
         label += f", run {entry['run_m']:g} m"
     if entry.get("stairs_count") is not None:
         label += f", {entry['stairs_count']} stairs"
-    if entry.get("com_observer") not in (None, "kinematic"):
-        label += f", {entry['com_observer']} CoM observer"
+    observer = entry.get("com_observer") or "kinematic"
+    if observer != DEFAULT_COM_OBSERVERS.get(entry.get("feet")):
+        label += f", {observer} CoM observer"
     return label
 
 
@@ -974,9 +985,8 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument(
         "--com-observer",
         type=_name_list,
-        default=["kinematic"],
-        help="the stabilizer's CoM, comma-separated: kinematic (leg odometry, the default) or "
-        "zmp (a LIPM observer driven by the spring ZMP)",
+        help="the stabilizer's CoM, comma-separated: kinematic (leg odometry) or zmp (a LIPM "
+        "observer driven by the spring ZMP); default: zmp on pcfs feet, kinematic on rigid",
     )
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--resume", action="store_true", help="run only the episodes missing from DIR")
@@ -1001,7 +1011,7 @@ def cmd_stress(args: argparse.Namespace) -> int:
         duration=args.duration,
         run=args.run,
         count=args.count,
-        com_observers=tuple(args.com_observer),
+        com_observers=None if args.com_observer is None else tuple(args.com_observer),
     )
     check_output_dir("--out", args.out)
     bar = _ProgressBar(not args.json)

@@ -2,12 +2,14 @@
 
 The planner believes the ground is flat, or where the feet last felt it. Each swing foot
 lands under the paper's PI force control (``--landing pi``): the ground it finds becomes
-the terrain estimate. Prints a summary, writes a plot of the predicted, felt and true
+the terrain estimate, and the ZMP its toe springs measure drives the CoM observer of the
+balance loop (``--com-observer zmp``; ``kinematic`` takes the CoM from the leg odometry
+alone). Prints a summary, writes a plot of the predicted, felt and true
 ground height at each landing and of each landing's force against its reference, and a
 short video, into ``--out`` (default: ``g1_unknown_steps/`` next to this script).
 
     python examples/g1_unknown_steps.py [--landing pi|pid|compliance|off] [--no-video]
-        [--com-observer kinematic|zmp]
+        [--com-observer zmp|kinematic]
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from biped.episodes import WalkResult, run_walk  # noqa: E402
+from biped.model import default_com_observer  # noqa: E402
 from biped.terrain import Block, Terrain  # noqa: E402
 from biped.video import FrameVideo  # noqa: E402
 from pcfs.clitools import check_output_file  # noqa: E402
@@ -78,9 +81,10 @@ def main() -> None:
     parser.add_argument("--no-video", action="store_true", help="skip the video")
     parser.add_argument(
         "--com-observer",
-        default="kinematic",
+        default=default_com_observer("pcfs"),
         choices=tuple(COM_OBSERVERS),
-        help="the stabilizer's CoM: leg kinematics, or the spring-ZMP observer",
+        help="the stabilizer's CoM: the spring-ZMP observer (the PCFS feet's default), or "
+        "leg kinematics",
     )
     parser.add_argument("--headless", action="store_true", help="never open a window (default)")
     args = parser.parse_args()

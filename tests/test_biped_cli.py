@@ -206,11 +206,14 @@ def test_walk_run_and_count_keys(capsys):
 
 
 def test_walk_com_observer(capsys):
-    """``--com-observer`` reaches the JSON; a bad name is one line naming it, exit 2."""
+    """``--com-observer`` reaches the JSON, by default the feet's (zmp on PCFS feet,
+    kinematic on rigid ones); a bad name is one line naming it, exit 2."""
     argv = ["walk", "--duration", "0.5", "--json"]
-    assert main([*argv, "--com-observer", "zmp"]) == 0
-    assert json.loads(capsys.readouterr().out)["com_observer"] == "zmp"
+    assert main([*argv, "--com-observer", "kinematic"]) == 0
+    assert json.loads(capsys.readouterr().out)["com_observer"] == "kinematic"
     assert main(argv) == 0
+    assert json.loads(capsys.readouterr().out)["com_observer"] == "zmp"
+    assert main([*argv, "--duration", "0.2", "--feet", "rigid"]) == 0
     assert json.loads(capsys.readouterr().out)["com_observer"] == "kinematic"
     assert main([*argv, "--com-observer", "imu"]) == 2
     (line,) = capsys.readouterr().err.strip().splitlines()

@@ -13,6 +13,7 @@ from biped.estimation import StateEstimator
 from biped.g1 import JOINT_NAMES
 from biped.sensing import Snapshot
 from biped.sim import BipedSim, Push
+from pcfs.errors import InvalidParameterError
 
 
 def test_snapshot_reads_the_robot_state():
@@ -143,6 +144,45 @@ def test_estimated_contacts_are_the_true_ones_standing():
     forces = sim.truth.contacts(sim.data).feet()
     weight = float(sim.model.body_subtreemass[1]) * 9.81
     assert forces["left"][0] + forces["right"][0] == pytest.approx(weight, rel=0.02)
+
+
+@pytest.mark.parametrize("hold_foot", [True, False])
+def test_with_no_toe_anchored_the_last_loaded_foot_stands_still(hold_foot):
+    """A standing G1's springs go slack (a flight) as the knee of its more loaded foot
+    bends by 0.2 rad: with ``hold_foot`` the base moves so that this foot's estimated
+    pose keeps its position (to 1e-9 m), which moves the base by the foot's motion
+    relative to it (over 1 cm); without it the base keeps its position and the foot
+    moves instead."""
+    import dataclasses
+
+    sim = BipedSim()
+    for _ in range(200):
+        sim.step(sim.data.ctrl.copy())
+    estimator = StateEstimator(dt=0.001, hold_foot=hold_foot)
+    standing = sim.reader.read(sim.data)
+    estimator.reset(standing, sim.truth.base_position(sim.data))
+    before = estimator.update(standing)
+    held = max(("left", "right"), key=before.load)
+    joints = standing.joint_positions.copy()
+    joints[JOINT_NAMES.index(f"{held}_knee_joint")] += 0.2
+    flight = dataclasses.replace(
+        standing,
+        joint_positions=joints,
+        toe_displacements=np.zeros((2, 4)),
+        toe_rates=np.zeros((2, 4)),
+    )
+    after = estimator.update(flight)
+    assert max(after.feet[side].forces.max() for side in ("left", "right")) < 6.0  # toe_load_off
+    foot_motion = after.T_world_feet[held][:3, 3] - before.T_world_feet[held][:3, 3]
+    base_motion = after.p_world_base - before.p_world_base
+    if hold_foot:
+        np.testing.assert_allclose(foot_motion, 0.0, atol=1e-9)
+        assert np.linalg.norm(base_motion) > 0.01
+    else:
+        np.testing.assert_allclose(base_motion, 0.0, atol=1e-12)
+        assert np.linalg.norm(foot_motion) > 0.01
+    with pytest.raises(InvalidParameterError, match="hold_foot: 'yes'"):
+        StateEstimator(dt=0.001, hold_foot="yes")
 
 
 def test_unsensed_force_is_the_vertical_force_off_the_toes():

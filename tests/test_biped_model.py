@@ -9,10 +9,10 @@ import numpy as np
 import placo
 import pytest
 
-from biped.errors import FrameNotFoundError
+from biped.errors import BipedError, FrameNotFoundError
 from biped.g1 import FOOT_SIDES, JOINT_NAMES, TOES, PcfsFootParams, pcfs_urdf
 from biped.kinematics import load_placo_robot, placo_frame, set_placo_state
-from biped.model import compile_scene, export_model
+from biped.model import FEET, compile_scene, default_com_observer, export_model
 from pcfs.mujoco_foot import warning_counts
 
 FRAMES = (
@@ -121,3 +121,13 @@ def test_export_is_self_contained(tmp_path):
     mujoco.mj_step(model, data, nstep=1000)
     assert warning_counts(data) == {}
     assert "/" not in robot.read_text().split('file="')[1].split('"')[0]  # relative meshes
+
+
+def test_default_com_observer_by_feet():
+    """PCFS feet feed their spring ZMP to the walking CoM observer; rigid feet do not."""
+    from walking import COM_OBSERVERS
+
+    assert [default_com_observer(feet) for feet in FEET] == ["zmp", "kinematic"]
+    assert all(default_com_observer(feet) in COM_OBSERVERS for feet in FEET)
+    with pytest.raises(BipedError, match="'wheels'.*pcfs, rigid"):
+        default_com_observer("wheels")

@@ -161,7 +161,9 @@ def test_run_keys_and_conditions():
     legacy_row = {"terrain": "random-steps", "height_m": 0.04, "landing": "pi"}
     legacy_row |= {"feet": "pcfs", "noise": 0.0}  # a row written without run_m
     assert Condition.from_fields(legacy_row).key() == old.key()
-    spec = CampaignSpec(heights=(0.04,), terrains=("flat", "random-steps"), run=0.35)
+    spec = CampaignSpec(
+        heights=(0.04,), terrains=("flat", "random-steps"), run=0.35, com_observers=("kinematic",)
+    )
     flat, field = spec.conditions()
     assert flat.run is None and field.run == 0.35
     assert field.key() == old.key() + ";run_m=0.35"
@@ -169,7 +171,7 @@ def test_run_keys_and_conditions():
     spec = CampaignSpec(heights=(0.02,), terrains=("stairs", "flat"), run=0.4, count=3)
     stairs, flat = spec.conditions()
     assert (stairs.run, stairs.count, flat.run, flat.count) == (0.4, 3, None, None)
-    assert stairs.key().endswith(";run_m=0.4;stairs_count=3")
+    assert stairs.key().endswith(";run_m=0.4;stairs_count=3;com_observer=zmp")
     assert Condition.from_fields(json.loads(json.dumps(stairs.fields()))) == stairs
 
 
@@ -185,6 +187,11 @@ def test_com_observer_keys_and_conditions():
     assert Condition.from_fields(legacy_row) == kinematic
     with pytest.raises(InvalidParameterError, match="CoM observer: 'imu'"):
         CampaignSpec(heights=(0.04,), com_observers=("imu",))
+    # Without com_observers, each feet's default: zmp on PCFS feet, kinematic on rigid.
+    pcfs, rigid = CampaignSpec(heights=(0.04,), feet=("pcfs", "rigid")).conditions()
+    assert (pcfs.com_observer, rigid.com_observer) == ("zmp", "kinematic")
+    assert pcfs.key() == zmp.key()
+    assert rigid.key() == kinematic.key().replace("feet=pcfs", "feet=rigid")
 
 
 def test_run_episode_passes_the_run_on(monkeypatch):
@@ -221,11 +228,12 @@ def test_cli_run_reaches_the_conditions_and_the_table(tmp_path, capsys):
     stairs = ["--terrain", "stairs", "--count", "3", "--out", str(tmp_path / "stairs")]
     assert main_for_tests([*argv, *stairs], episode_fn=fake_episode) == 0
     assert "| stairs, run 0.35 m, 3 stairs | 2 | pi |" in capsys.readouterr().out
+    # The label names a CoM observer only where it is not the feet's default (zmp on PCFS).
     observed = ["--com-observer", "kinematic,zmp", "--out", str(tmp_path / "observed")]
     assert main_for_tests([*argv, *observed], episode_fn=fake_episode) == 0
     out = capsys.readouterr().out
     assert "| random-steps, run 0.35 m | 2 | pi |" in out
-    assert "| random-steps, run 0.35 m, zmp CoM observer | 2 | pi |" in out
+    assert "| random-steps, run 0.35 m, kinematic CoM observer | 2 | pi |" in out
 
 
 @pytest.mark.parametrize(

@@ -98,9 +98,10 @@ class LandingParams:
     conform_time: float = 0.15  # longest wait for all four toes to touch [s]
     max_tilt: float = 0.35  # largest stance foot tilt from the plan [rad]
     refeel_force: float = 5.0  # a support toe below this load is felt anew when it bears [N]
-    # ... once it has been below it for longer than this (0: at once; a bounce of a few
-    # control periods keeps its felt toes, and the foot's offset re-anchors the odometry) [s]
-    refeel_delay: float = 0.0
+    # ... once it has been below it for longer than this (0: at once). 20 ms: a bounce of
+    # up to four 5 ms control periods keeps its felt toes, and the foot's offset then
+    # re-anchors the odometry (the -4 cm course's worst felt toe 6.7 mm at 0, 0.8 mm) [s]
+    refeel_delay: float = 0.02
     slip_tolerance: float = 0.003  # a support toe this far off its foot's offset is re-felt [m]
     retilt_threshold: float = 0.03  # stance foot tilt error that re-takes its tilt [rad]
     retilt_time_constant: float = 0.03  # stance tilt following the measured one [s]

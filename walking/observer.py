@@ -10,7 +10,8 @@ with the kinematic CoM ``c`` (horizontal, world frame), once per control period 
 
 Without a ZMP (the feet carry less than the estimator's ``min_load``) it predicts with no
 acceleration. The standing balance (:mod:`biped.balance`) uses it always; the walking
-stabilizer when :attr:`walking.DcmStabilizer.com_observer` is set.
+stabilizer when :attr:`walking.DcmStabilizer.com_observer` is set, which the biped's
+episodes do on PCFS feet (``biped.model.DEFAULT_COM_OBSERVERS``).
 """
 
 from __future__ import annotations

@@ -10,7 +10,9 @@ estimate) is driven back to the plan's by moving the commanded CoM against the e
 ``c`` and ``ċ`` are the estimator's (leg kinematics, and a filtered finite difference of
 them) unless ``com_observer`` is set: then they come from a LIPM observer driven by the
 ZMP that the toe springs measure (:class:`walking.observer.ComObserver`), as the standing
-balance's do.
+balance's do. This class's default is the former, since it knows no feet; the biped's
+episodes and command line choose the latter on PCFS feet
+(``biped.model.DEFAULT_COM_OBSERVERS``).
 """
 
 from __future__ import annotations
