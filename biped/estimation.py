@@ -104,8 +104,9 @@ class StateEstimator:
         hold_foot: With no toe anchored (a foot bouncing off as the other lifts, or both
             in flight), move the base so that the foot that bore the most at the last
             anchored update stays still, rather than the base (False: the base stands
-            still). Over sixteen unknown steps of ±4 cm, three landings felt 12 to 15 mm
-            off after such a bounce with the base held; with the foot held, 2.5 to 2.7 mm.
+            still). Over sixteen unknown steps of ±4 cm (the spring-ZMP observer, a 20 ms
+            ``refeel_delay``), three landings felt 12 to 15 mm off after such a bounce with
+            the base held; with the foot held, 2.5 to 2.7 mm.
     """
 
     def __init__(
