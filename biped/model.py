@@ -50,7 +50,8 @@ FEET = ("pcfs", "rigid")
 #: ``walking.COM_OBSERVERS``. PCFS feet feed their spring ZMP to a LIPM observer; rigid
 #: feet keep the leg kinematics: their toes, 20 times stiffer, leave more of the load to
 #: the sole's hull on an edge, which no toe senses, and a ZMP that misses it misleads the
-#: observer (4 cm fields, 20 seeds: 1 crossed with it, 11 without).
+#: observer (4 cm fields, 20 seeds, measured before the 20 ms refeel delay and the held
+#: foot: 1 crossed with it, 11 without).
 DEFAULT_COM_OBSERVERS = {"pcfs": "zmp", "rigid": "kinematic"}
 
 
