@@ -225,7 +225,7 @@ class StateEstimator:
             self._p_base = self._p_base + (
                 self._last_feet[side][:3, 3] - self._relative_feet[side][:3, 3]
             )
-        self._last_feet = {side: self._relative_feet[side].copy() for side in FOOT_SIDES}
+        self._last_feet = self._relative_feet  # rebuilt, never changed in place, each update
         self._last_relative = relative
         p_base = self._p_base
         # CoM at the estimated state (the placo state has the base at the origin).
