@@ -114,6 +114,8 @@ class WalkingController:
         self._felt_imbalance = math.inf  # load difference of the feet at that moment [N]
         self._felt_forces = np.ones(len(TOES))  # the landing toes' loads at that moment [N]
         self._felt_offset = 0.0  # the odometry correction they were felt with [m]
+        # How long each toe of the landing foot has been below refeel_force [s].
+        self._landing_unloaded = np.zeros(len(TOES))
         self._correction = 0.0  # felt minus odometry height, last support foot's [m]
         # Per support foot, the offset felt − z of its toes that stand still [m].
         self._toe_offset = {side: 0.0 for side in FOOT_SIDES}
@@ -313,6 +315,7 @@ class WalkingController:
         if support == "both" and landing is not None and stance is not None:
             side = landing.record.side
             correction = corrections[stance]  # the stance foot is a support foot here
+            self._forget_candidate_toes(estimate, side)
             land_loaded = _loaded_toes(estimate, side)
             if correction is not None and land_loaded.sum() >= 2:
                 # Kept where the two loads are closest: what the estimator's ground give
@@ -518,6 +521,31 @@ class WalkingController:
             )
         )
 
+    def _forget_candidate_toes(self, estimate: RobotEstimate, side: str) -> None:
+        """Forget the landing foot's felt toes that stopped bearing (as a support foot's).
+
+        A landing foot can bounce off what it first touched: its rear toes on a step's
+        corner, say, then, after a flight, on the lower level. The toes felt on the corner
+        are not where the foot stands; kept, they became its felt toes, and every later
+        height was measured against them (the −4 cm course felt 38 mm off with an 8 cm
+        swing apex). A toe below ``refeel_force`` for longer than ``refeel_delay`` is
+        dropped from the candidate; a candidate left with under two toes is dropped whole,
+        and the next snapshot with two bearing toes is taken instead.
+        """
+        p = self.landing_params
+        forces = np.asarray(estimate.feet[side].forces, dtype=float)
+        below = forces < p.refeel_force
+        self._landing_unloaded = np.where(below, self._landing_unloaded + self.dt, 0.0)
+        if self._felt_candidate is None:
+            return
+        gone = below & (self._landing_unloaded > p.refeel_delay + 1e-9)
+        if not gone.any():
+            return
+        self._felt_candidate = np.where(gone, np.nan, self._felt_candidate)
+        if int(np.isfinite(self._felt_candidate).sum()) < 2:
+            self._felt_candidate, self._felt_imbalance = None, math.inf
+            self._landing_unloaded = np.zeros(len(TOES))
+
     def _felt_height(self, toes: NDArray | None) -> float | None:
         """The felt height of a foot from its felt toes (load-weighted)."""
         if toes is None:
@@ -556,5 +584,6 @@ class WalkingController:
             self._landing = None
             self._frozen = False
             self._felt_candidate, self._felt_imbalance = None, math.inf
+            self._landing_unloaded = np.zeros(len(TOES))
         elif landing is not None:  # a landing that never ended (should not happen)
             self._landing = None

@@ -21,7 +21,7 @@ class GaitParams:
     single_support_timesteps: int = 10  # LIPM samples per single support [-]
     planned_timesteps: int = 48  # preview horizon of the ZMP planner, samples [-]
     com_height: float = 0.66  # walking CoM height [m]
-    foot_height: float = 0.06  # swing apex [m]
+    foot_height: float = 0.08  # swing apex [m] (over unknown rises: README, unknown terrain)
     foot_rise_ratio: float = 0.2  # share of the swing spent lifting / lowering [-]
     feet_spacing: float = 0.237  # lateral distance between the feet [m] (G1 stance)
     foot_length: float = 0.17  # support polygon length [m] (G1 sole contacts)
