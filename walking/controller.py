@@ -477,11 +477,9 @@ class WalkingController:
         """
         felt = self.felt_toes[side]
         forces = np.asarray(estimate.feet[side].forces, dtype=float)
-        below = forces < self.landing_params.refeel_force
-        self._unloaded[side] = np.where(below, self._unloaded[side] + self.dt, 0.0)
-        # Forgotten once below for longer than refeel_delay (at once when it is 0); the
-        # tolerance keeps a delay of n periods n periods long despite the float sum.
-        felt[below & (self._unloaded[side] > self.landing_params.refeel_delay + 1e-9)] = np.nan
+        # Forgotten once below refeel_force for longer than refeel_delay.
+        self._unloaded[side], gone = self._unloaded_toes(forces, self._unloaded[side])
+        felt[gone] = np.nan
         loaded = _loaded_toes(estimate, side)
         known = loaded & np.isfinite(felt)
         new = loaded & ~np.isfinite(felt)
@@ -532,19 +530,31 @@ class WalkingController:
         dropped from the candidate; a candidate left with under two toes is dropped whole,
         and the next snapshot with two bearing toes is taken instead.
         """
-        p = self.landing_params
         forces = np.asarray(estimate.feet[side].forces, dtype=float)
-        below = forces < p.refeel_force
-        self._landing_unloaded = np.where(below, self._landing_unloaded + self.dt, 0.0)
-        if self._felt_candidate is None:
-            return
-        gone = below & (self._landing_unloaded > p.refeel_delay + 1e-9)
-        if not gone.any():
+        self._landing_unloaded, gone = self._unloaded_toes(forces, self._landing_unloaded)
+        if self._felt_candidate is None or not gone.any():
             return
         self._felt_candidate = np.where(gone, np.nan, self._felt_candidate)
         if int(np.isfinite(self._felt_candidate).sum()) < 2:
             self._felt_candidate, self._felt_imbalance = None, math.inf
             self._landing_unloaded = np.zeros(len(TOES))
+
+    def _unloaded_toes(self, forces: NDArray, unloaded: NDArray) -> tuple[NDArray, NDArray]:
+        """The toes' times below ``refeel_force`` [s], and which are past ``refeel_delay``.
+
+        Args:
+            forces: The toes' loads (``TOES`` order) [N].
+            unloaded: Their times below ``refeel_force`` until the last period [s].
+
+        Returns:
+            The times updated by this period, and the toes to forget (all of them at once
+            when ``refeel_delay`` is 0; the tolerance keeps a delay of n periods n periods
+            long despite the float sum).
+        """
+        p = self.landing_params
+        below = forces < p.refeel_force
+        unloaded = np.where(below, unloaded + self.dt, 0.0)
+        return unloaded, below & (unloaded > p.refeel_delay + 1e-9)
 
     def _felt_height(self, toes: NDArray | None) -> float | None:
         """The felt height of a foot from its felt toes (load-weighted)."""
