@@ -592,6 +592,9 @@ def test_a_bouncing_foot_keeps_its_felt_toes_for_refeel_delay(walker):
         bouncy.felt_toes["right"] = np.full(4, 0.040)
         bouncy._toe_offset["right"] = 0.0
         bouncy._unloaded["right"] = np.zeros(4)
+        # Nowhere it bore before (a re-landing: the next test).
+        bouncy._last_felt["right"] = np.full(4, np.nan)
+        bouncy._last_contact["right"] = np.full((4, 3), np.nan)
         for _ in range(periods):
             bouncy._fill_felt_toes(_stance_estimate([0.0] * 4, [0.050] * 4), "right")
         assert np.isfinite(bouncy.felt_toes["right"]).all() == kept
@@ -609,6 +612,51 @@ def test_a_bouncing_foot_keeps_its_felt_toes_for_refeel_delay(walker):
     assert np.isnan(at_once.felt_toes["right"]).all()
     with pytest.raises(InvalidParameterError, match="refeel_delay"):
         LandingParams(refeel_delay=-0.01)
+
+
+def test_a_stance_foot_that_bounced_clear_takes_its_felt_toes_back_where_it_relands(walker):
+    """A stance foot felt at 0.040 m on four toes (odometry 0.040 m) bounces clear of the
+    ground: five 5 ms periods with no toe bearing forget every felt toe (refeel_delay 20
+    ms), and with none left nothing could be felt again. It comes down where it stood, the
+    odometry 3 mm high after the flight (0.043 m, within reland_tolerance, 5 mm): each toe
+    takes its felt height back (0.040 m), so the foot's offset measures the flight's drift
+    (-3 mm) and the odometry correction cancels it. Come down 8 mm lower (a toe that
+    slipped off an edge) or 10 mm aside, or with reland_tolerance 0, nothing is taken back.
+    """
+    from walking import WalkingController
+    from walking.landing import LandingParams
+
+    tol = walker.landing_params.reland_tolerance
+    assert tol == pytest.approx(0.005)
+
+    def bounce(w, shift):
+        w.felt_toes["right"] = np.full(4, 0.040)
+        w._toe_offset["right"] = 0.0
+        w._unloaded["right"] = np.zeros(4)
+        w._last_felt["right"] = np.full(4, np.nan)
+        w._last_contact["right"] = np.full((4, 3), np.nan)
+        w._fill_felt_toes(_stance_estimate([100.0] * 4, [0.040] * 4), "right")
+        for _ in range(5):
+            w._fill_felt_toes(_stance_estimate([0.0] * 4, [0.050] * 4), "right")
+        assert np.isnan(w.felt_toes["right"]).all()
+        back = _stance_estimate([100.0] * 4, [0.040 + shift[2]] * 4)
+        back.contacts["right"][:, :2] += shift[:2]
+        w._fill_felt_toes(back, "right")
+        return back
+
+    back = bounce(walker, np.array([0.0, 0.0, 0.003]))
+    np.testing.assert_allclose(walker.felt_toes["right"], [0.040] * 4, atol=1e-12)
+    assert walker._toe_offset["right"] == pytest.approx(-0.003, abs=1e-12)
+    assert walker._odometry_correction(back, "right") == pytest.approx(-0.003, abs=1e-12)
+    for shift in ([0.0, 0.0, -0.008], [0.010, 0.0, 0.0]):
+        back = bounce(walker, np.array(shift))
+        assert np.isnan(walker.felt_toes["right"]).all(), shift
+        assert walker._odometry_correction(back, "right") is None
+    never = WalkingController(landing=LandingParams(reland_tolerance=0.0))
+    bounce(never, np.array([0.0, 0.0, 0.003]))
+    assert np.isnan(never.felt_toes["right"]).all()
+    with pytest.raises(InvalidParameterError, match="reland_tolerance"):
+        LandingParams(reland_tolerance=-0.001)
 
 
 def test_a_landing_foot_that_bounces_off_forgets_the_toes_it_felt(walker):

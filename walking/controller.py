@@ -121,6 +121,10 @@ class WalkingController:
         self._toe_offset = {side: 0.0 for side in FOOT_SIDES}
         # Per support foot, how long each toe has been below refeel_force [s].
         self._unloaded = {side: np.zeros(len(TOES)) for side in FOOT_SIDES}
+        # Per support foot, each toe's felt height and odometry contact point when it last
+        # bore, kept after it is forgotten (NaN: none since the foot landed) [m].
+        self._last_felt = {side: np.full(len(TOES), np.nan) for side in FOOT_SIDES}
+        self._last_contact = {side: np.full((len(TOES), 3), np.nan) for side in FOOT_SIDES}
         # Servo stiffness scale per joint (JOINT_NAMES order), asked of the robot.
         self.servo_scale = np.ones(len(JOINT_NAMES))
         self._frozen = False  # the landing foot is held (force control ended)
@@ -145,6 +149,8 @@ class WalkingController:
             self.felt_toes[side] = z
             self._toe_offset[side] = 0.0
             self._unloaded[side] = np.zeros(len(TOES))
+            self._last_felt[side] = np.full(len(TOES), np.nan)
+            self._last_contact[side] = np.full((len(TOES), 3), np.nan)
             h = _weighted_height(z, estimate.feet[side].forces, _loaded_toes(estimate, side))
             heights[side] = float(z.mean()) if h is None else h
         self._ground0 = 0.5 * (heights["left"] + heights["right"])
@@ -482,9 +488,21 @@ class WalkingController:
         felt[gone] = np.nan
         loaded = _loaded_toes(estimate, side)
         known = loaded & np.isfinite(felt)
-        new = loaded & ~np.isfinite(felt)
         if not known.any():
-            return
+            known = self._relanded_toes(estimate, side, loaded)
+        if known.any():
+            self._refeel_toes(estimate, side, known, loaded & ~np.isfinite(felt))
+        # Where each bearing, felt toe stands now, for a re-landing after a bounce.
+        bearing = loaded & np.isfinite(felt)
+        self._last_felt[side][bearing] = felt[bearing]
+        self._last_contact[side][bearing] = estimate.contacts[side][bearing]
+
+    def _refeel_toes(
+        self, estimate: RobotEstimate, side: str, known: NDArray, new: NDArray
+    ) -> None:
+        """Feel a support foot's new and slipped toes with its offset (its known toes')."""
+        felt = self.felt_toes[side]
+        forces = np.asarray(estimate.feet[side].forces, dtype=float)
         z = estimate.contacts[side][:, 2]
         offsets = felt[known] - z[known]
         # The toes that stand still share the foot's last offset (the odometry drifts by
@@ -501,6 +519,29 @@ class WalkingController:
             height = _weighted_height(felt, forces, np.isfinite(felt))
             if height is not None:
                 self.felt[side] = height
+
+    def _relanded_toes(self, estimate: RobotEstimate, side: str, loaded: NDArray) -> NDArray:
+        """Toes of a support foot with no felt toe left that bear where they last bore.
+
+        A stance foot can bounce clear of the ground (both feet are in the air for tens of
+        milliseconds after a hard landing): all its toes are forgotten, and with no felt toe
+        it cannot be felt again, nor can the next landing be measured against it; the
+        odometry, which drifts by millimetres through such a flight, then carries the felt
+        ground on. A toe that comes down where it last bore (within ``reland_tolerance`` of
+        that point in x, y and z, as the odometry saw it) is on the ground it was felt on:
+        it takes its felt height back, and with it the foot's offset is measured anew, so
+        the drift of the flight cancels. Its felt height is restored in ``felt_toes``.
+
+        Returns:
+            The toes that re-landed (bool, ``TOES`` order).
+        """
+        tol = self.landing_params.reland_tolerance
+        if tol <= 0 or not self.landing_params.enabled:
+            return np.zeros(len(TOES), dtype=bool)
+        near = np.all(np.abs(estimate.contacts[side] - self._last_contact[side]) <= tol, axis=1)
+        back = loaded & near & np.isfinite(self._last_felt[side])
+        self.felt_toes[side][back] = self._last_felt[side][back]
+        return back
 
     def _odometry_correction(self, estimate: RobotEstimate, side: str) -> float | None:
         """Felt minus estimated height of a support foot's loaded, felt toes [m].
@@ -584,6 +625,8 @@ class WalkingController:
                 self.felt_toes[stance] = self._felt_candidate.copy()
                 self._toe_offset[stance] = self._felt_offset
                 self._unloaded[stance] = np.zeros(len(TOES))
+                self._last_felt[stance] = np.full(len(TOES), np.nan)
+                self._last_contact[stance] = np.full((len(TOES), 3), np.nan)
                 if not self._frozen:
                     T = (
                         self.targets.T_world_left

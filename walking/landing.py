@@ -103,6 +103,10 @@ class LandingParams:
     # re-anchors the odometry (the -4 cm course's worst felt toe 6.7 mm at 0, 0.8 mm) [s]
     refeel_delay: float = 0.02
     slip_tolerance: float = 0.003  # a support toe this far off its foot's offset is re-felt [m]
+    # A support foot that lost all its felt toes (it bounced clear of the ground) and bears
+    # again with a toe within this distance of where that toe last bore, in each axis of
+    # the odometry's frame, takes that toe's felt height back; 0: never [m]
+    reland_tolerance: float = 0.005
     retilt_threshold: float = 0.03  # stance foot tilt error that re-takes its tilt [rad]
     retilt_time_constant: float = 0.03  # stance tilt following the measured one [s]
     roll_weight: float = 10.0  # a partly landed foot's roll against its pitch [-]
@@ -122,6 +126,7 @@ class LandingParams:
             "refeel_force",
             "refeel_delay",
             "slip_tolerance",
+            "reland_tolerance",
         ):
             check_non_negative(name, getattr(self, name))
         for name in (
