@@ -148,9 +148,7 @@ class WalkingController:
             z = estimate.contacts[side][:, 2].copy()
             self.felt_toes[side] = z
             self._toe_offset[side] = 0.0
-            self._unloaded[side] = np.zeros(len(TOES))
-            self._last_felt[side] = np.full(len(TOES), np.nan)
-            self._last_contact[side] = np.full((len(TOES), 3), np.nan)
+            self._reset_toe_memory(side)
             h = _weighted_height(z, estimate.feet[side].forces, _loaded_toes(estimate, side))
             heights[side] = float(z.mean()) if h is None else h
         self._ground0 = 0.5 * (heights["left"] + heights["right"])
@@ -491,18 +489,25 @@ class WalkingController:
         if not known.any():
             known = self._relanded_toes(estimate, side, loaded)
         if known.any():
-            self._refeel_toes(estimate, side, known, loaded & ~np.isfinite(felt))
+            self._refeel_toes(estimate, side, forces, known, loaded & ~np.isfinite(felt))
         # Where each bearing, felt toe stands now, for a re-landing after a bounce.
         bearing = loaded & np.isfinite(felt)
         self._last_felt[side][bearing] = felt[bearing]
         self._last_contact[side][bearing] = estimate.contacts[side][bearing]
 
     def _refeel_toes(
-        self, estimate: RobotEstimate, side: str, known: NDArray, new: NDArray
+        self, estimate: RobotEstimate, side: str, forces: NDArray, known: NDArray, new: NDArray
     ) -> None:
-        """Feel a support foot's new and slipped toes with its offset (its known toes')."""
+        """Feel a support foot's new and slipped toes with its offset (its known toes').
+
+        Args:
+            estimate: The robot's estimate.
+            side: The support foot.
+            forces: The foot's toe loads (``TOES`` order) [N].
+            known: Its bearing toes already felt.
+            new: Its bearing toes not felt.
+        """
         felt = self.felt_toes[side]
-        forces = np.asarray(estimate.feet[side].forces, dtype=float)
         z = estimate.contacts[side][:, 2]
         offsets = felt[known] - z[known]
         # The toes that stand still share the foot's last offset (the odometry drifts by
@@ -519,6 +524,12 @@ class WalkingController:
             height = _weighted_height(felt, forces, np.isfinite(felt))
             if height is not None:
                 self.felt[side] = height
+
+    def _reset_toe_memory(self, side: str) -> None:
+        """A foot that starts standing where it landed: no toe unloaded, none bore before."""
+        self._unloaded[side] = np.zeros(len(TOES))
+        self._last_felt[side] = np.full(len(TOES), np.nan)
+        self._last_contact[side] = np.full((len(TOES), 3), np.nan)
 
     def _relanded_toes(self, estimate: RobotEstimate, side: str, loaded: NDArray) -> NDArray:
         """Toes of a support foot with no felt toe left that bear where they last bore.
@@ -624,9 +635,7 @@ class WalkingController:
                 self.felt[stance] = rec.felt_height
                 self.felt_toes[stance] = self._felt_candidate.copy()
                 self._toe_offset[stance] = self._felt_offset
-                self._unloaded[stance] = np.zeros(len(TOES))
-                self._last_felt[stance] = np.full(len(TOES), np.nan)
-                self._last_contact[stance] = np.full((len(TOES), 3), np.nan)
+                self._reset_toe_memory(stance)
                 if not self._frozen:
                     T = (
                         self.targets.T_world_left
