@@ -614,49 +614,73 @@ def test_a_bouncing_foot_keeps_its_felt_toes_for_refeel_delay(walker):
         LandingParams(refeel_delay=-0.01)
 
 
+def _bounce_clear(w, z_back, xy_shift=(0.0, 0.0)):
+    """The right stance foot of ``w``, felt at 0.040 m on four toes (odometry 0.040 m),
+    bounces clear: five 5 ms periods with no toe bearing forget every felt toe
+    (refeel_delay 20 ms). It comes down with its toes at ``z_back`` in the odometry [m],
+    moved by ``xy_shift`` [m]; returns the estimate it came down with."""
+    w.felt_toes["right"] = np.full(4, 0.040)
+    w._toe_offset["right"] = 0.0
+    w._unloaded["right"] = np.zeros(4)
+    w._last_felt["right"] = np.full(4, np.nan)
+    w._last_contact["right"] = np.full((4, 3), np.nan)
+    w._fill_felt_toes(_stance_estimate([100.0] * 4, [0.040] * 4), "right")
+    for _ in range(5):
+        w._fill_felt_toes(_stance_estimate([0.0] * 4, [0.050] * 4), "right")
+    assert np.isnan(w.felt_toes["right"]).all()
+    back = _stance_estimate([100.0] * 4, np.broadcast_to(z_back, 4))
+    back.contacts["right"][:, :2] += xy_shift
+    w._fill_felt_toes(back, "right")
+    return back
+
+
 def test_a_stance_foot_that_bounced_clear_takes_its_felt_toes_back_where_it_relands(walker):
-    """A stance foot felt at 0.040 m on four toes (odometry 0.040 m) bounces clear of the
-    ground: five 5 ms periods with no toe bearing forget every felt toe (refeel_delay 20
-    ms), and with none left nothing could be felt again. It comes down where it stood, the
-    odometry 3 mm high after the flight (0.043 m, within reland_tolerance, 5 mm): each toe
-    takes its felt height back (0.040 m), so the foot's offset measures the flight's drift
-    (-3 mm) and the odometry correction cancels it. Come down 8 mm lower (a toe that
-    slipped off an edge) or 10 mm aside, or with reland_tolerance 0, nothing is taken back.
+    """A stance foot felt at 0.040 m bounces clear of the ground and all its felt toes are
+    forgotten: with none left nothing could be felt again. It comes down where it stood,
+    the odometry 3 mm high after the flight (0.043 m; or 10 mm, as after a foot pivoted
+    on a corner with no toe bearing: within reland_drift, 12 mm, and reland_tolerance, 12
+    mm, in x and y): each toe takes its felt height back (0.040 m), so the foot's offset
+    measures the flight's drift (-3 mm, -10 mm) and the odometry correction cancels it.
+    Come down 15 mm lower or 15 mm aside, or with reland_tolerance 0, nothing is taken back.
     """
     from walking import WalkingController
     from walking.landing import LandingParams
 
-    tol = walker.landing_params.reland_tolerance
-    assert tol == pytest.approx(0.005)
-
-    def bounce(w, shift):
-        w.felt_toes["right"] = np.full(4, 0.040)
-        w._toe_offset["right"] = 0.0
-        w._unloaded["right"] = np.zeros(4)
-        w._last_felt["right"] = np.full(4, np.nan)
-        w._last_contact["right"] = np.full((4, 3), np.nan)
-        w._fill_felt_toes(_stance_estimate([100.0] * 4, [0.040] * 4), "right")
-        for _ in range(5):
-            w._fill_felt_toes(_stance_estimate([0.0] * 4, [0.050] * 4), "right")
-        assert np.isnan(w.felt_toes["right"]).all()
-        back = _stance_estimate([100.0] * 4, [0.040 + shift[2]] * 4)
-        back.contacts["right"][:, :2] += shift[:2]
-        w._fill_felt_toes(back, "right")
-        return back
-
-    back = bounce(walker, np.array([0.0, 0.0, 0.003]))
-    np.testing.assert_allclose(walker.felt_toes["right"], [0.040] * 4, atol=1e-12)
-    assert walker._toe_offset["right"] == pytest.approx(-0.003, abs=1e-12)
-    assert walker._odometry_correction(back, "right") == pytest.approx(-0.003, abs=1e-12)
-    for shift in ([0.0, 0.0, -0.008], [0.010, 0.0, 0.0]):
-        back = bounce(walker, np.array(shift))
-        assert np.isnan(walker.felt_toes["right"]).all(), shift
+    p = walker.landing_params
+    assert p.reland_tolerance == pytest.approx(0.012)
+    assert p.reland_drift == pytest.approx(0.012)
+    for drift in (0.003, 0.010):
+        back = _bounce_clear(walker, 0.040 + drift)
+        np.testing.assert_allclose(walker.felt_toes["right"], [0.040] * 4, atol=1e-12)
+        assert walker._toe_offset["right"] == pytest.approx(-drift, abs=1e-12)
+        assert walker._odometry_correction(back, "right") == pytest.approx(-drift, abs=1e-12)
+    for z_back, xy_shift in ((0.025, (0.0, 0.0)), (0.040, (0.015, 0.0)), (0.040, (0.0, -0.015))):
+        back = _bounce_clear(walker, z_back, xy_shift)
+        assert np.isnan(walker.felt_toes["right"]).all(), (z_back, xy_shift)
         assert walker._odometry_correction(back, "right") is None
     never = WalkingController(landing=LandingParams(reland_tolerance=0.0))
-    bounce(never, np.array([0.0, 0.0, 0.003]))
+    _bounce_clear(never, 0.043)
     assert np.isnan(never.felt_toes["right"]).all()
     with pytest.raises(InvalidParameterError, match="reland_tolerance"):
         LandingParams(reland_tolerance=-0.001)
+    with pytest.raises(InvalidParameterError, match="reland_drift"):
+        LandingParams(reland_drift=-0.001)
+
+
+def test_a_relanded_foot_takes_the_drift_its_most_toes_agree_on(walker):
+    """After the flight three toes come down 8 mm high in the odometry (its drift) and the
+    fourth 6 mm low: it slipped off an edge, 14 mm below where it bore. Each change is
+    within reland_drift (12 mm), but the drift is common to the toes that came down where
+    they bore: the three that agree within slip_tolerance (3 mm) take their felt heights
+    back (0.040 m), and the fourth is felt anew through them at 0.034 - 0.008 = 0.026 m,
+    the lower level. Two toes against two: the pair with the smaller change wins (-4 mm
+    against +8 mm), the other pair is felt anew at 0.048 + 0.004 = 0.052 m.
+    """
+    back = _bounce_clear(walker, [0.048, 0.048, 0.048, 0.034])
+    np.testing.assert_allclose(walker.felt_toes["right"], [0.040, 0.040, 0.040, 0.026], atol=1e-12)
+    assert walker._odometry_correction(back, "right") == pytest.approx(-0.008, abs=1e-12)
+    _bounce_clear(walker, [0.048, 0.048, 0.036, 0.036])
+    np.testing.assert_allclose(walker.felt_toes["right"], [0.052, 0.052, 0.040, 0.040], atol=1e-12)
 
 
 def test_a_landing_foot_that_bounces_off_forgets_the_toes_it_felt(walker):

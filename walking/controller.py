@@ -535,22 +535,38 @@ class WalkingController:
         """Toes of a support foot with no felt toe left that bear where they last bore.
 
         A stance foot can bounce clear of the ground (both feet are in the air for tens of
-        milliseconds after a hard landing): all its toes are forgotten, and with no felt toe
-        it cannot be felt again, nor can the next landing be measured against it; the
-        odometry, which drifts by millimetres through such a flight, then carries the felt
-        ground on. A toe that comes down where it last bore (within ``reland_tolerance`` of
-        that point in x, y and z, as the odometry saw it) is on the ground it was felt on:
-        it takes its felt height back, and with it the foot's offset is measured anew, so
-        the drift of the flight cancels. Its felt height is restored in ``felt_toes``.
+        milliseconds after a hard landing), or roll off the corner it stood across: all its
+        toes are forgotten, and with no felt toe it cannot be felt again, nor can the next
+        landing be measured against it; the odometry, which drifts through such a flight
+        (up to a centimetre when the foot pivots on a corner while no toe bears), then
+        carries the felt ground on. A toe that comes down where it last bore (within
+        ``reland_tolerance`` of that point in x and y, and ``reland_drift`` in height, as
+        the odometry saw it) is on the ground it was felt on: it takes its felt height
+        back, and with it the foot's offset is measured anew, so the drift of the flight
+        cancels. The drift is common to the toes that came down where they bore: the
+        largest group of toes whose height changes agree within ``slip_tolerance`` is taken
+        (of equal groups, the one with the least change); a toe outside it (it slipped off
+        an edge) is felt anew through them. Restored in ``felt_toes``.
 
         Returns:
             The toes that re-landed (bool, ``TOES`` order).
         """
-        tol = self.landing_params.reland_tolerance
-        if tol <= 0 or not self.landing_params.enabled:
-            return np.zeros(len(TOES), dtype=bool)
-        near = np.all(np.abs(estimate.contacts[side] - self._last_contact[side]) <= tol, axis=1)
-        back = loaded & near & np.isfinite(self._last_felt[side])
+        p = self.landing_params
+        none = np.zeros(len(TOES), dtype=bool)
+        if p.reland_tolerance <= 0 or not p.enabled:
+            return none
+        step = estimate.contacts[side] - self._last_contact[side]
+        near = np.all(np.abs(step[:, :2]) <= p.reland_tolerance, axis=1)
+        dz = np.nan_to_num(step[:, 2], nan=np.inf)
+        candidates = loaded & near & np.isfinite(self._last_felt[side])
+        candidates &= np.abs(dz) <= p.reland_drift
+        if not candidates.any():
+            return none
+        groups = [
+            candidates & (np.abs(dz - dz[j]) <= p.slip_tolerance)
+            for j in np.flatnonzero(candidates)
+        ]
+        back = max(groups, key=lambda g: (int(g.sum()), -float(np.abs(dz[g]).mean())))
         self.felt_toes[side][back] = self._last_felt[side][back]
         return back
 

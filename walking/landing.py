@@ -104,9 +104,12 @@ class LandingParams:
     refeel_delay: float = 0.02
     slip_tolerance: float = 0.003  # a support toe this far off its foot's offset is re-felt [m]
     # A support foot that lost all its felt toes (it bounced clear of the ground) and bears
-    # again with a toe within this distance of where that toe last bore, in each axis of
+    # again with a toe within this distance of where that toe last bore, in x and in y of
     # the odometry's frame, takes that toe's felt height back; 0: never [m]
-    reland_tolerance: float = 0.005
+    reland_tolerance: float = 0.012
+    # ... when it is also within this of that point in height: the odometry's drift
+    # through the flight (up to 10 mm when the foot pivoted on a corner) [m]
+    reland_drift: float = 0.012
     retilt_threshold: float = 0.03  # stance foot tilt error that re-takes its tilt [rad]
     retilt_time_constant: float = 0.03  # stance tilt following the measured one [s]
     roll_weight: float = 10.0  # a partly landed foot's roll against its pitch [-]
@@ -127,6 +130,7 @@ class LandingParams:
             "refeel_delay",
             "slip_tolerance",
             "reland_tolerance",
+            "reland_drift",
         ):
             check_non_negative(name, getattr(self, name))
         for name in (
