@@ -591,10 +591,8 @@ def test_a_bouncing_foot_keeps_its_felt_toes_for_refeel_delay(walker):
     for periods, kept in ((4, True), (5, False)):
         bouncy.felt_toes["right"] = np.full(4, 0.040)
         bouncy._toe_offset["right"] = 0.0
-        bouncy._unloaded["right"] = np.zeros(4)
-        # Nowhere it bore before (a re-landing: the next test).
-        bouncy._last_felt["right"] = np.full(4, np.nan)
-        bouncy._last_contact["right"] = np.full((4, 3), np.nan)
+        # No toe unloaded, and nowhere it bore before (a re-landing: the next test).
+        bouncy._reset_toe_memory("right")
         for _ in range(periods):
             bouncy._fill_felt_toes(_stance_estimate([0.0] * 4, [0.050] * 4), "right")
         assert np.isfinite(bouncy.felt_toes["right"]).all() == kept
@@ -621,9 +619,7 @@ def _bounce_clear(w, z_back, xy_shift=(0.0, 0.0)):
     moved by ``xy_shift`` [m]; returns the estimate it came down with."""
     w.felt_toes["right"] = np.full(4, 0.040)
     w._toe_offset["right"] = 0.0
-    w._unloaded["right"] = np.zeros(4)
-    w._last_felt["right"] = np.full(4, np.nan)
-    w._last_contact["right"] = np.full((4, 3), np.nan)
+    w._reset_toe_memory("right")
     w._fill_felt_toes(_stance_estimate([100.0] * 4, [0.040] * 4), "right")
     for _ in range(5):
         w._fill_felt_toes(_stance_estimate([0.0] * 4, [0.050] * 4), "right")
