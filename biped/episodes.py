@@ -397,6 +397,7 @@ class _ImpactMonitor:
         self._touchdowns: dict[str, list[list[float]]] = {"left": [], "right": []}
         self._true_height: dict[int, float | None] = {}
         self._toe_error: dict[int, float | None] = {}
+        self._toe_normal_z: dict[int, list[float | None]] = {}
         self._seen = 0  # landing records looked at so far
         self._pending: list[int] = []  # those not yet ended (no felt height)
 
@@ -419,6 +420,7 @@ class _ImpactMonitor:
         if not ended:
             return
         toe_heights = contacts.toe_heights()
+        normals_z = contacts.toe_normals_z()
         for i in ended:
             rec = landings[i]
             self._true_height[i] = feet[rec.side][1]
@@ -426,6 +428,9 @@ class _ImpactMonitor:
                 both = np.isfinite(toe_heights[rec.side]) & np.isfinite(rec.felt_toes)
                 errors = rec.felt_toes[both] - toe_heights[rec.side][both]
                 self._toe_error[i] = float(np.max(np.abs(errors))) if both.any() else None
+            self._toe_normal_z[i] = [
+                float(n) if np.isfinite(n) else None for n in normals_z[rec.side]
+            ]
         self._pending = [i for i in self._pending if i not in ended]
 
     def finish(self, landings: list) -> dict[str, object]:
@@ -465,6 +470,9 @@ class _ImpactMonitor:
                     "felt_height_m": rec.felt_height,
                     "true_height_m": true_h,
                     "height_error_m": err,  # worst felt toe against its true contact
+                    # per toe, its contact normal's vertical part when scored (1 level
+                    # ground, near 0 a riser; None not touching)
+                    "toe_contact_normal_z": self._toe_normal_z.get(i),
                     "felt_toes_m": None if rec.felt_toes is None else rec.felt_toes.tolist(),
                     "peak_impact_N": peak,
                     "x_m": None if rec.p_world_foot is None else float(rec.p_world_foot[0]),

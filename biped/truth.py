@@ -25,6 +25,8 @@ class GroundContacts:
     forces: NDArray  # (k, 3) world forces on the robot [N]
     toes: tuple[tuple[str, int] | None, ...]  # per contact: (side, toe index), or None
     touches_above_shanks: bool  # a geom other than a foot's or a shank's touches
+    # (k, 3) unit contact normals, from the ground into the robot; None: not read
+    normals: NDArray | None = None
 
     def cop(self) -> NDArray | None:
         """Centre of pressure of all ground contacts (vertical-force weighted) [m]."""
@@ -66,6 +68,22 @@ class GroundContacts:
                 if toe is None
             )
         )
+
+    def toe_normals_z(self) -> dict[str, NDArray]:
+        """Per foot, the vertical part of each toe's contact normal (``TOES`` order).
+
+        1 for a toe on level ground; near 0 for a toe pressed against a step's riser, whose
+        contact sits level with the toe sphere's centre rather than under it (a toe felt
+        there reads about one sphere radius below its contact). NaN for a toe not
+        touching the ground, or when the normals were not read.
+        """
+        out = {side: np.full(len(TOES), np.nan) for side in FOOT_SIDES}
+        if self.normals is None:
+            return out
+        for toe, normal in zip(self.toes, self.normals, strict=True):
+            if toe is not None:
+                out[toe[0]][toe[1]] = float(normal[2])
+        return out
 
     def toe_heights(self) -> dict[str, NDArray]:
         """Per foot, the height of each toe's ground contact (``TOES`` order) [m].
@@ -116,7 +134,7 @@ class GroundTruth:
 
     def contacts(self, data: mujoco.MjData) -> GroundContacts:
         """The robot's ground contacts now: one pass over MuJoCo's contacts."""
-        positions, forces, toes, other = [], [], [], False
+        positions, forces, normals, toes, other = [], [], [], [], False
         for i in range(data.ncon):
             c = data.contact[i]
             g1, g2 = int(c.geom1), int(c.geom2)
@@ -132,10 +150,13 @@ class GroundTruth:
             frame = np.asarray(c.frame).reshape(3, 3)
             positions.append(np.array(c.pos))
             forces.append(sign * (frame.T @ self._wrench[:3]))
+            normals.append(sign * frame[0])  # MuJoCo's normal points from geom1 to geom2
             toes.append(self._toe_index.get(robot))
         if not positions:
-            return GroundContacts(np.zeros((0, 3)), np.zeros((0, 3)), (), other)
-        return GroundContacts(np.array(positions), np.array(forces), tuple(toes), other)
+            return GroundContacts(np.zeros((0, 3)), np.zeros((0, 3)), (), other, np.zeros((0, 3)))
+        return GroundContacts(
+            np.array(positions), np.array(forces), tuple(toes), other, np.array(normals)
+        )
 
     def fallen(
         self,

@@ -141,6 +141,10 @@ def test_estimated_contacts_are_the_true_ones_standing():
     for side in ("left", "right"):
         assert np.all(np.isfinite(true[side]))
         assert np.allclose(estimate.contacts[side][:, 2], true[side], atol=5e-4)
+    # Level ground under every toe: the contact normals point straight up, into the robot.
+    normals_z = sim.truth.contacts(sim.data).toe_normals_z()
+    for side in ("left", "right"):
+        np.testing.assert_allclose(normals_z[side], 1.0, atol=1e-9)
     forces = sim.truth.contacts(sim.data).feet()
     weight = float(sim.model.body_subtreemass[1]) * 9.81
     assert forces["left"][0] + forces["right"][0] == pytest.approx(weight, rel=0.02)
@@ -183,6 +187,26 @@ def test_with_no_toe_anchored_the_last_loaded_foot_stands_still(hold_foot):
         assert np.linalg.norm(foot_motion) > 0.01
     with pytest.raises(InvalidParameterError, match="hold_foot: 'yes'"):
         StateEstimator(dt=0.001, hold_foot="yes")
+
+
+def test_toe_normals_z_are_each_toes_contact_normal():
+    """GroundContacts.toe_normals_z: per foot and toe (TOES order), the vertical part of
+    the toe's contact normal; 0 for a toe against a riser, NaN for a toe not touching
+    and for contacts read without their normals; contacts that are no toe's are left out."""
+    from biped.truth import GroundContacts
+
+    contacts = GroundContacts(
+        positions=np.zeros((3, 3)),
+        forces=np.zeros((3, 3)),
+        toes=(("left", 0), ("right", 2), None),
+        touches_above_shanks=False,
+        normals=np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, 0.6, 0.8]]),
+    )
+    normals_z = contacts.toe_normals_z()
+    np.testing.assert_array_equal(normals_z["left"], [1.0, np.nan, np.nan, np.nan])
+    np.testing.assert_array_equal(normals_z["right"], [np.nan, np.nan, 0.0, np.nan])
+    unread = GroundContacts(contacts.positions, contacts.forces, contacts.toes, False)
+    assert all(np.isnan(unread.toe_normals_z()[side]).all() for side in ("left", "right"))
 
 
 def test_unsensed_force_is_the_vertical_force_off_the_toes():

@@ -448,6 +448,10 @@ def test_crosses_an_unknown_step_up_where_the_flat_walker_falls():
             predicted.append(row["peak_impact_N"])
     assert len(surprises) >= 1 and len(predicted) >= 10
     assert max(surprises) <= max(predicted)
+    # Every scored toe stood on level ground (its contact normal vertical), the step's top
+    # included: no toe was scored against the riser (a toe there reads one radius low).
+    normals = [n for r in pi.landing_log for n in r["toe_contact_normal_z"] or [] if n is not None]
+    assert len(normals) >= 40 and min(normals) >= 0.99
     assert pi.landings >= 10
     assert pi.unsensed_contact_time_s < 0.1
 
