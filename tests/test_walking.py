@@ -683,47 +683,6 @@ def test_a_relanded_foot_takes_the_drift_its_most_toes_agree_on(walker):
     np.testing.assert_allclose(walker.felt_toes["right"], [0.052, 0.052, 0.040, 0.040], atol=1e-12)
 
 
-def _forget_one_toe(w, xy_shift=(0.0, 0.0)):
-    """The right stance foot of ``w``, felt at 0.040 m on four toes (odometry 0.040 m),
-    stops bearing on its rear-right toe for five 5 ms periods (refeel_delay 20 ms: it is
-    forgotten) while its other toes read 2 mm lower in the odometry (their offset +2 mm,
-    within slip_tolerance: not felt anew). The toe bears again at the odometry's 0.040 m,
-    moved by ``xy_shift`` [m]; returns the foot's felt toes then."""
-    w.felt_toes["right"] = np.full(4, 0.040)
-    w._toe_offset["right"] = 0.0
-    w._reset_toe_memory("right")
-    w._fill_felt_toes(_stance_estimate([100.0] * 4, [0.040] * 4), "right")
-    for _ in range(5):
-        w._fill_felt_toes(
-            _stance_estimate([100.0, 100.0, 100.0, 0.0], [0.038, 0.038, 0.038, 0.050]), "right"
-        )
-    assert np.isnan(w.felt_toes["right"][3])
-    assert w._toe_offset["right"] == pytest.approx(0.002, abs=1e-12)
-    back = _stance_estimate([100.0] * 4, [0.038, 0.038, 0.038, 0.040])
-    back.contacts["right"][3, :2] += xy_shift
-    w._fill_felt_toes(back, "right")
-    return w.felt_toes["right"].copy()
-
-
-def test_a_forgotten_toe_that_bears_again_where_it_bore_takes_its_felt_height_back(walker):
-    """One toe of a stance foot is forgotten (it stopped bearing as the foot rolled) while
-    the foot's other toes drift 2 mm in the odometry (a toe that moves while it bears, by
-    less than slip_tolerance, carries the foot's offset with it). Felt anew through them,
-    it would take on their 2 mm (0.042 m), and every later landing with it (traced on seed
-    19 of the 4 cm fields: +5.4 mm to the end of the walk). It bears again where it last
-    bore (within reland_tolerance, 12 mm, in x and y; reland_drift in height), so it takes
-    its felt height back, 0.040 m. 15 mm aside, or with reland_tolerance 0, it is felt anew
-    through the others (0.042 m)."""
-    from walking import WalkingController
-    from walking.landing import LandingParams
-
-    np.testing.assert_allclose(_forget_one_toe(walker), [0.040] * 4, atol=1e-12)
-    aside = _forget_one_toe(walker, (0.015, 0.0))
-    np.testing.assert_allclose(aside, [0.040, 0.040, 0.040, 0.042], atol=1e-12)
-    never = WalkingController(landing=LandingParams(reland_tolerance=0.0))
-    np.testing.assert_allclose(_forget_one_toe(never), [0.040, 0.040, 0.040, 0.042], atol=1e-12)
-
-
 def test_a_landing_foot_that_bounces_off_forgets_the_toes_it_felt(walker):
     """A landing foot felt in double support on its front-left toe (0.0 m, the lower level)
     and its rear-right toe on a step's corner (0.038 m) bounces off: with no toe bearing

@@ -485,10 +485,9 @@ class WalkingController:
         self._unloaded[side], gone = self._unloaded_toes(forces, self._unloaded[side])
         felt[gone] = np.nan
         loaded = _loaded_toes(estimate, side)
-        # A forgotten toe that bears again where it last bore takes its felt height back
-        # (the foot's other felt toes then check it as any other).
         known = loaded & np.isfinite(felt)
-        known |= self._relanded_toes(estimate, side, loaded & ~np.isfinite(felt))
+        if not known.any():
+            known = self._relanded_toes(estimate, side, loaded)
         if known.any():
             self._refeel_toes(estimate, side, forces, known, loaded & ~np.isfinite(felt))
         # Where each bearing, felt toe stands now, for a re-landing after a bounce.
@@ -533,17 +532,14 @@ class WalkingController:
         self._last_contact[side] = np.full((len(TOES), 3), np.nan)
 
     def _relanded_toes(self, estimate: RobotEstimate, side: str, loaded: NDArray) -> NDArray:
-        """Forgotten toes of a support foot that bear again where they last bore.
+        """Toes of a support foot with no felt toe left that bear where they last bore.
 
         A stance foot can bounce clear of the ground (both feet are in the air for tens of
         milliseconds after a hard landing), or roll off the corner it stood across: all its
         toes are forgotten, and with no felt toe it cannot be felt again, nor can the next
         landing be measured against it; the odometry, which drifts through such a flight
         (up to a centimetre when the foot pivots on a corner while no toe bears), then
-        carries the felt ground on. A single toe can be forgotten too (it stopped bearing
-        as the foot rolled); felt anew through the foot's other toes, it takes on their
-        error (one that moved while it bore), and so does every later landing. A toe that
-        comes down where it last bore (within
+        carries the felt ground on. A toe that comes down where it last bore (within
         ``reland_tolerance`` of that point in x and y, and ``reland_drift`` in height, as
         the odometry saw it) is on the ground it was felt on: it takes its felt height
         back, and with it the foot's offset is measured anew, so the drift of the flight
@@ -551,11 +547,6 @@ class WalkingController:
         largest group of toes whose height changes agree within ``slip_tolerance`` is taken
         (of equal groups, the one with the least change); a toe outside it (it slipped off
         an edge) is felt anew through them. Restored in ``felt_toes``.
-
-        Args:
-            estimate: The robot's estimate.
-            side: The support foot.
-            loaded: Its bearing toes that are not felt (the candidates).
 
         Returns:
             The toes that re-landed (bool, ``TOES`` order).

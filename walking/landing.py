@@ -103,9 +103,9 @@ class LandingParams:
     # re-anchors the odometry (the -4 cm course's worst felt toe 6.7 mm at 0, 0.8 mm) [s]
     refeel_delay: float = 0.02
     slip_tolerance: float = 0.003  # a support toe this far off its foot's offset is re-felt [m]
-    # A support foot's toe that was forgotten (the foot rolled off it, or bounced clear of
-    # the ground) and bears again within this distance of where it last bore, in x and in
-    # y of the odometry's frame, takes its felt height back; 0: never [m]
+    # A support foot that lost all its felt toes (it bounced clear of the ground) and bears
+    # again with a toe within this distance of where that toe last bore, in x and in y of
+    # the odometry's frame, takes that toe's felt height back; 0: never [m]
     reland_tolerance: float = 0.012
     # ... when it is also within this of that point in height: the odometry's drift
     # through the flight (up to 10 mm when the foot pivoted on a corner) [m]
