@@ -77,23 +77,26 @@ class GroundContacts:
         there reads about one sphere radius below its contact). NaN for a toe not
         touching the ground, or when the normals were not read.
         """
-        out = {side: np.full(len(TOES), np.nan) for side in FOOT_SIDES}
         if self.normals is None:
-            return out
-        for toe, normal in zip(self.toes, self.normals, strict=True):
-            if toe is not None:
-                out[toe[0]][toe[1]] = float(normal[2])
-        return out
+            return self._by_toe(np.full(len(self.toes), np.nan))
+        return self._by_toe(self.normals[:, 2])
 
     def toe_heights(self) -> dict[str, NDArray]:
         """Per foot, the height of each toe's ground contact (``TOES`` order) [m].
 
         NaN for a toe not touching the ground.
         """
+        return self._by_toe(self.positions[:, 2])
+
+    def _by_toe(self, values: NDArray) -> dict[str, NDArray]:
+        """One value per contact, spread over the feet's toes (``TOES`` order).
+
+        NaN where no contact is that toe's.
+        """
         out = {side: np.full(len(TOES), np.nan) for side in FOOT_SIDES}
-        for toe, position in zip(self.toes, self.positions, strict=True):
+        for toe, value in zip(self.toes, values, strict=True):
             if toe is not None:
-                out[toe[0]][toe[1]] = float(position[2])
+                out[toe[0]][toe[1]] = float(value)
         return out
 
 
