@@ -4,7 +4,9 @@ A blind walker cannot choose where its feet meet an edge, and whether a course i
 depends on it (which foot straddles the edge, and how far). This sweep moves the step
 over one 0.2 m stride in ``--positions`` even steps from 1.0 m (8: 2.5 cm apart) and walks
 each course with each landing mode and foot; it prints the crossing rate, the largest
-touchdown force and the worst felt-height error.
+touchdown force, the worst felt-height error and on how many courses the unknown-step
+landing was harder than every landing on predicted ground (``harder``; the sorting of
+:func:`biped.episodes.split_landing_peaks`).
 
     python benchmarks/bench_unknown_steps.py [--terrain step-up,step-down]
         [--heights 0.04] [--landing pi,off] [--feet pcfs] [--positions 8] [--workers 2]
@@ -33,9 +35,21 @@ def distances(positions: int, start: float = 1.0) -> list[float]:
     return [start + STRIDE * i / positions for i in range(positions)]
 
 
+def harder_than_predicted(rows: list[dict]) -> list[float]:
+    """Step distances [m] of the courses whose unknown-step landing was harder than every
+    landing on predicted ground (a course with either kind missing is not counted)."""
+    return [
+        r["distance_m"]
+        for r in rows
+        if r["unpredicted_peak_N"] is not None
+        and r["predicted_peak_N"] is not None
+        and r["unpredicted_peak_N"] > r["predicted_peak_N"]
+    ]
+
+
 def episode(args: tuple) -> dict:
     terrain, height, landing, feet, distance, observer = args
-    from biped.episodes import run_course
+    from biped.episodes import run_course, split_landing_peaks
     from biped.model import default_com_observer
     from walking import DcmStabilizer
 
@@ -44,6 +58,7 @@ def episode(args: tuple) -> dict:
     result = run_course(
         terrain, height, landing=landing, feet=feet, distance=distance, stabilizer=stabilizer
     )
+    unpredicted, predicted = split_landing_peaks(result.landing_log)
     return {
         "terrain": terrain,
         "height_m": height,
@@ -56,6 +71,10 @@ def episode(args: tuple) -> dict:
         "peak_impact_N": result.peak_impact_N,
         "max_landing_height_error_m": result.max_landing_height_error_m,
         "waited_s": result.waited_s,
+        # The hardest landing on ground the plan did not predict (the unknown step), and
+        # the hardest on predicted ground [N]; None where the walk had none.
+        "unpredicted_peak_N": max(unpredicted) if unpredicted else None,
+        "predicted_peak_N": max(predicted) if predicted else None,
     }
 
 
@@ -103,6 +122,7 @@ def main() -> None:
             for r in group
             if r["crossed"] and r["max_landing_height_error_m"] is not None
         ]
+        harder = harder_than_predicted(group)
         summary.append(
             {
                 "terrain": terrain,
@@ -115,6 +135,10 @@ def main() -> None:
                 "crossed_at_m": [r["distance_m"] for r in group if r["crossed"]],
                 "median_peak_impact_N": sorted(peaks)[len(peaks) // 2] if peaks else None,
                 "max_felt_height_error_when_crossed_m": max(errors) if errors else None,
+                # Courses whose unknown-step landing was harder than every landing on
+                # predicted ground: the force control did not find the step softly.
+                "harder_than_predicted": len(harder),
+                "harder_than_predicted_at_m": harder,
             }
         )
     wall = time.perf_counter() - start
@@ -124,7 +148,10 @@ def main() -> None:
         out = {"com_observer": observer, "wall_time_s": wall, "conditions": summary}
         print(json.dumps({**out, "episodes": rows}))
         return
-    print(f"{'terrain':10s} {'h [m]':>6s} {'landing':8s} {'feet':5s} crossed  peak [N]  felt err")
+    print(
+        f"{'terrain':10s} {'h [m]':>6s} {'landing':8s} {'feet':5s} crossed  peak [N]  "
+        "felt err  harder"
+    )
     for s in summary:
         peak = s["median_peak_impact_N"]
         err = s["max_felt_height_error_when_crossed_m"]
@@ -132,7 +159,8 @@ def main() -> None:
             f"{s['terrain']:10s} {s['height_m']:6.3f} {s['landing']:8s} {s['feet']:5s} "
             f"{s['crossed']}/{s['positions']}      "
             f"{'-' if peak is None else f'{peak:7.0f}'}  "
-            f"{'-' if err is None else f'{1e3 * err:.1f} mm'}"
+            f"{'-' if err is None else f'{1e3 * err:.1f} mm':>8s}  "
+            f"{s['harder_than_predicted']}/{s['positions']}"
         )
     print(f"wall time {wall:.0f} s")
 

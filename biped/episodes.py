@@ -19,10 +19,12 @@ __all__ = [
     "IMPACT_WINDOW",
     "MAX_DURATION",
     "StandResult",
+    "SURPRISE_TOLERANCE",
     "WalkResult",
     "run_course",
     "run_stand",
     "run_walk",
+    "split_landing_peaks",
 ]
 
 #: The impact of a touchdown: the largest ground force in this window after it [s].
@@ -31,6 +33,9 @@ IMPACT_WINDOW = 0.05
 UNSENSED_FORCE = 50.0
 #: A touchdown ends a flight of at least this long [s] (shorter: a toe chattering).
 MIN_FLIGHT = 0.1
+#: A landing meets ground the plan did not predict when the true ground under it is more
+#: than this far above or below the plan's height [m] (the unknown-step tests' 1 cm).
+SURPRISE_TOLERANCE = 0.01
 #: The longest episode simulated [s]: an hour (its log is kept in memory, preallocated).
 MAX_DURATION = 3600.0
 
@@ -486,6 +491,39 @@ class _ImpactMonitor:
             "max_landing_height_error_m": max(errors) if errors else None,
             "mean_force_convergence_s": float(np.mean(convergence)) if convergence else None,
         }
+
+
+def split_landing_peaks(
+    landing_log: list[dict[str, object]], tolerance: float = SURPRISE_TOLERANCE
+) -> tuple[list[float], list[float]]:
+    """Touchdown peaks of a walk's landings, by whether the plan predicted their ground.
+
+    A landing of :attr:`WalkResult.landing_log` whose true ground differs from its
+    predicted height by more than ``tolerance`` met ground the plan did not predict
+    (an unknown step); one within it landed on predicted ground. Landings with no true
+    height or no scored peak (no touchdown seen) are in neither list.
+
+    Args:
+        landing_log: The rows of :attr:`WalkResult.landing_log`.
+        tolerance: Height difference that makes a landing unpredicted [m], >= 0.
+
+    Returns:
+        ``(unpredicted, predicted)``: the two lists of ``peak_impact_N`` [N], in the
+        log's order.
+
+    Raises:
+        InvalidParameterError: If ``tolerance`` is negative or not finite.
+    """
+    tolerance = check_non_negative("tolerance [m]", tolerance)
+    unpredicted: list[float] = []
+    predicted: list[float] = []
+    for row in landing_log:
+        true_h, peak = row["true_height_m"], row["peak_impact_N"]
+        if true_h is None or peak is None:
+            continue
+        surprise = abs(float(true_h) - float(row["predicted_height_m"])) > tolerance
+        (unpredicted if surprise else predicted).append(float(peak))
+    return unpredicted, predicted
 
 
 def run_course(

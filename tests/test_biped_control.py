@@ -284,3 +284,33 @@ def test_ground_compliance_is_the_ground_give_under_the_toes():
     assert default == pytest.approx(float(np.median(ratios)), rel=0.25)
     with pytest.raises(InvalidParameterError, match=r"ground_compliance \[m/N\]: -1e-06"):
         StateEstimator(dt=0.001, ground_compliance=-1e-6)
+
+
+def _landing_row(true_h, predicted_h, peak):
+    return {"true_height_m": true_h, "predicted_height_m": predicted_h, "peak_impact_N": peak}
+
+
+def test_split_landing_peaks_sorts_by_the_ground_the_plan_predicted():
+    """A landing is unpredicted when its true ground is more than the 1 cm tolerance above
+    or below the prediction (|0.024| and |-0.04| here), predicted within it (0.005 and
+    exactly 0.01, the boundary); a row with no true height or no scored peak is in
+    neither list; a negative tolerance is refused by name."""
+    from biped.episodes import SURPRISE_TOLERANCE, split_landing_peaks
+
+    assert SURPRISE_TOLERANCE == 0.01
+    log = [
+        _landing_row(0.0, 0.0, 300.0),
+        _landing_row(0.04, 0.016, 365.0),  # an unknown step up, 2.4 cm over the plan
+        _landing_row(0.025, 0.02, 310.0),
+        _landing_row(0.0, 0.04, 290.0),  # an unknown step down
+        _landing_row(0.01, 0.0, 250.0),  # on the boundary: predicted
+        _landing_row(None, 0.0, 999.0),  # not scored
+        _landing_row(0.0, 0.0, None),  # no touchdown seen
+    ]
+    unpredicted, predicted = split_landing_peaks(log)
+    assert unpredicted == [365.0, 290.0]
+    assert predicted == [300.0, 310.0, 250.0]
+    unpredicted, predicted = split_landing_peaks(log, tolerance=0.03)
+    assert unpredicted == [290.0] and len(predicted) == 4
+    with pytest.raises(InvalidParameterError, match="tolerance"):
+        split_landing_peaks(log, tolerance=-0.01)

@@ -605,6 +605,25 @@ def test_unknown_steps_positions(benchmarks_on_path):
     assert np.diff(d16) == pytest.approx(np.full(15, 0.0125), abs=1e-12)
 
 
+def test_unknown_steps_counts_harder_unknown_landings(benchmarks_on_path):
+    """benchmarks/bench_unknown_steps.py: a course counts as harder when its unknown-step
+    landing's peak is over its hardest predicted one (equal is not harder); a course with
+    no unknown-step landing, or none on predicted ground, is not counted."""
+    import bench_unknown_steps as bench
+
+    def row(d, unpredicted, predicted):
+        return {"distance_m": d, "unpredicted_peak_N": unpredicted, "predicted_peak_N": predicted}
+
+    rows = [
+        row(1.0, 610.0, 539.0),
+        row(1.0125, 365.0, 583.0),
+        row(1.025, 500.0, 500.0),
+        row(1.0375, None, 480.0),
+        row(1.05, 700.0, None),
+    ]
+    assert bench.harder_than_predicted(rows) == [1.0]
+
+
 def test_edge_hazard_bookkeeping(benchmarks_on_path):
     """benchmarks/bench_edge_hazard.py: a terrain's edges are where its height changes
     (from the floor at 0, blocks of one height make none), their rises add up to the last

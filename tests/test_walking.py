@@ -422,31 +422,23 @@ def test_crosses_an_unknown_step_up_where_the_flat_walker_falls():
     """Issue 6: +4 cm step 1.175 m ahead, unknown to the planner. With the PI landing the G1
     crosses it; the flat-ground walker (off) falls on it (measured at 7.3 s, its largest
     touchdown 701 N). Measured at this edge phase: worst felt toe 0.2 mm (the issue's
-    5 mm). The landing that meets ground the plan did not predict (true more than 1 cm
-    above the prediction: the first one on the top, 2.4 cm above it) touches down at
+    5 mm). The one landing that meets ground the plan did not predict (true more than 1 cm
+    off the prediction: the first one on the top, 2.4 cm above it) touches down at
     365 N, within the range of the course's landings on predicted ground (199-583 N,
     median 310 N): the force control finds the unknown step as softly as the planned
     ground. (It was below the robot's weight, 327 N, with the 6 cm swing apex: 274 N;
     not below half of off's peak, the issue's one half: README.) No foot stands on its
     ankle's hull, where the springs cannot sense the load (0.0 s over 50 N through
     contacts that are no toe's; 0.42 s with the kinematic CoM, README)."""
-    from biped.episodes import run_course
+    from biped.episodes import run_course, split_landing_peaks
 
     pi = run_course("step-up", 0.04, landing="pi")
     off = run_course("step-up", 0.04, landing="off")
     assert pi.crossed and not pi.fell
     assert off.fell and not off.crossed
     assert pi.max_landing_height_error_m <= 0.005
-    surprises, predicted = [], []
-    for row in pi.landing_log:
-        if row["true_height_m"] is None or row["peak_impact_N"] is None:
-            continue
-        error = row["true_height_m"] - row["predicted_height_m"]
-        if error > 0.01:
-            surprises.append(row["peak_impact_N"])
-        elif abs(error) <= 0.01:
-            predicted.append(row["peak_impact_N"])
-    assert len(surprises) >= 1 and len(predicted) >= 10
+    surprises, predicted = split_landing_peaks(pi.landing_log)
+    assert len(surprises) == 1 and len(predicted) >= 10
     assert max(surprises) <= max(predicted)
     # Every scored toe stood on level ground (its contact normal vertical), the step's top
     # included: no toe was scored against the riser (a toe there reads one radius low).
