@@ -8,5 +8,7 @@ Modules (imported on demand; each pulls in MuJoCo and/or placo):
 * :mod:`biped.sensing` — the sensing boundary; :mod:`biped.estimation` — the estimator;
 * :mod:`biped.balance` — standing balance; :mod:`biped.sim`, :mod:`biped.truth`,
   :mod:`biped.episodes` — the simulation loop, ground truth and episodes;
+* :mod:`biped.stress` — stress campaigns; :mod:`biped.provenance` — the versions a
+  result was computed with;
 * :mod:`biped.cli` — the ``biped`` command line.
 """

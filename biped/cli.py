@@ -61,6 +61,7 @@ def _cmd_stand(args: argparse.Namespace) -> int:
     from biped.balance import BalanceGains
     from biped.episodes import run_stand
     from biped.errors import BipedError
+    from biped.provenance import versions
     from biped.sim import Push
 
     if not args.duration > 0:
@@ -85,6 +86,7 @@ def _cmd_stand(args: argparse.Namespace) -> int:
         "push_duration_s": args.push_duration if args.push else None,
         "balance": not args.no_balance,
         **result.metrics(),
+        "versions": versions(),
     }
     failures = _write_video(video, out)
     if args.json:
@@ -145,6 +147,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     from biped.episodes import run_walk
     from biped.errors import BipedError
     from biped.model import default_com_observer
+    from biped.provenance import versions
     from biped.sim import Push
     from biped.terrain import DEFAULT_RUNS, DEFAULT_STAIRS, make_terrain
     from walking import DcmStabilizer, WalkCommand
@@ -201,6 +204,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         "seed": args.seed,
         "com_observer": observer,
         **result.metrics(),
+        "versions": versions(),
     }
     failures = _write_video(video, out)
     if log_path is not None:

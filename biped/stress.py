@@ -26,18 +26,17 @@ import itertools
 import json
 import math
 import os
-import platform
 import socket
 import statistics
 import sys
 import time
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from functools import lru_cache
 from pathlib import Path
 from typing import IO, Any, NamedTuple
 
 from biped.errors import BipedError
+from biped.provenance import versions
 from pcfs.clitools import EXIT_USAGE, UsageParser, check_output_dir, json_ready
 from pcfs.errors import InvalidParameterError, PcfsError, check_at_most, check_finite
 
@@ -332,26 +331,6 @@ def run_episode(condition: Condition, seed: int, duration: float | None) -> Epis
     return classify(result)
 
 
-@lru_cache(maxsize=1)
-def _versions() -> dict[str, str | None]:
-    """Versions of what an episode ran on (looked up once per worker process)."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    out: dict[str, str | None] = {}
-    for key, dist in (
-        ("pcfs_walking", "pcfs-walking"),
-        ("mujoco", "mujoco"),
-        ("numpy", "numpy"),
-        ("placo", "placo"),
-    ):
-        try:
-            out[key] = version(dist)
-        except PackageNotFoundError:
-            out[key] = None
-    out["python"] = platform.python_version()
-    return out
-
-
 def _plain(value: object) -> object:
     """Numpy scalars and arrays, tuples and non-string keys made plain JSON values."""
     if isinstance(value, Mapping):
@@ -404,7 +383,7 @@ def _run_one(
         "success": outcome == SUCCESS_OUTCOME,
         "cause": cause,
         "metrics": metrics,
-        "versions": _versions(),
+        "versions": versions(),
         "wall_clock": wall_clock,
     }
     return json_ready(row)  # type: ignore[return-value]

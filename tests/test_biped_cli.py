@@ -40,6 +40,31 @@ def test_stand_json(capsys):
     result = json.loads(out)
     assert STAND_KEYS <= result.keys()
     assert result["fell"] is False and result["push_direction"] == "-x"
+    _assert_versions(result["versions"])
+
+
+def _assert_versions(found):
+    """The versions a result carries are those of the running interpreter's packages, by
+    their own attributes (not importlib.metadata, which biped.provenance reads)."""
+    import platform
+
+    import mujoco
+    import numpy as np
+
+    assert found["mujoco"] == mujoco.__version__
+    assert found["numpy"] == np.__version__
+    assert found["python"] == platform.python_version()
+    assert found["placo"] and found["pcfs_walking"]
+
+
+def test_versions_are_a_new_dictionary_each_call():
+    """biped.provenance.versions: a caller's change to the dictionary it got does not reach
+    the next caller (the lookup is cached once per process)."""
+    from biped.provenance import versions
+
+    first = versions()
+    first["mujoco"] = "0.0"
+    _assert_versions(versions())
 
 
 @pytest.mark.parametrize(
@@ -76,6 +101,7 @@ def test_walk_json_and_log(tmp_path, capsys):
         "max_tilt_deg",
     }
     assert walk_keys <= result.keys()
+    _assert_versions(result["versions"])
     import numpy as np
 
     assert "zmp_x" in np.load(log).files
