@@ -149,7 +149,13 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     from biped.model import default_com_observer
     from biped.provenance import versions
     from biped.sim import Push
-    from biped.terrain import DEFAULT_RUNS, DEFAULT_STAIRS, make_terrain
+    from biped.terrain import (
+        DEFAULT_GAP,
+        DEFAULT_STAIRS,
+        default_run,
+        make_terrain,
+        terrain_parts,
+    )
     from walking import DcmStabilizer, WalkCommand
     from walking.landing import LandingParams
 
@@ -163,7 +169,9 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         stiffness=args.stiffness,
         run=args.run,
         count=args.count,
+        gap=DEFAULT_GAP if args.gap is None else args.gap,
     )
+    parts = terrain_parts(args.terrain)
     landing = LandingParams(mode=args.landing)
     if not args.duration > 0:
         raise BipedError(f"--duration must be > 0, got {args.duration}")
@@ -193,10 +201,11 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     out = {
         "terrain": args.terrain,
         "height_m": args.height,
-        "slope_deg": args.angle if args.terrain == "slope" else None,
-        "soft_stiffness_N_per_m": args.stiffness if args.terrain == "soft" else None,
-        "run_m": DEFAULT_RUNS.get(args.terrain) if args.run is None else args.run,
-        "stairs_count": (args.count or DEFAULT_STAIRS) if args.terrain == "stairs" else None,
+        "slope_deg": args.angle if "slope" in parts else None,
+        "soft_stiffness_N_per_m": args.stiffness if "soft" in parts else None,
+        "run_m": default_run(args.terrain) if args.run is None else args.run,
+        "stairs_count": (args.count or DEFAULT_STAIRS) if "stairs" in parts else None,
+        "gap_m": (DEFAULT_GAP if args.gap is None else args.gap) if len(parts) > 1 else None,
         "noise": args.noise,
         "vx": args.vx,
         "vy": args.vy,
@@ -280,8 +289,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--terrain",
         default="flat",
-        help="flat, step-up, step-down, stairs, random-steps, slope or soft (built into "
-        "the scene 1.175 m ahead, unknown to the controller)",
+        help="flat, step-up, step-down, stairs, random-steps, slope or soft, or several of "
+        "them joined by + (step-up+slope+stairs: one after the other, --gap apart); built "
+        "into the scene 1.175 m ahead, unknown to the controller",
     )
     p.add_argument(
         "--height",
@@ -296,6 +306,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="length of each stair (0.3), random-steps foothold (0.25) or soft plate (0.25) [m]",
     )
     p.add_argument("--count", type=int, help="how many stairs (5)")
+    p.add_argument(
+        "--gap", type=float, help="level ground between a combined terrain's parts (0.8) [m]"
+    )
     p.add_argument("--angle", type=float, default=10.0, help="slope angle [deg]")
     p.add_argument("--stiffness", type=float, default=2.0e4, help="soft ground K_g per plate [N/m]")
     p.add_argument(

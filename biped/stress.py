@@ -93,7 +93,7 @@ _MAX_ERRORS_LISTED = 20
 class Condition:
     """One cell of the campaign grid."""
 
-    terrain: str  # one of biped.terrain.TERRAINS
+    terrain: str  # one of biped.terrain.TERRAINS, or several joined by "+"
     height: float  # step height, or largest foothold difference [m]
     landing: str  # one of LANDINGS
     feet: str  # one of FEET
@@ -200,15 +200,20 @@ class CampaignSpec:
 
     def __post_init__(self) -> None:
         from biped.terrain import (
+            COMBINE,
             DEFAULT_RUNS,
             MAX_HEIGHT,
             TERRAINS,
             check_run,
             check_stairs_count,
+            check_terrain_name,
+            terrain_parts,
         )
 
         set_ = object.__setattr__  # frozen: normalise the fields once, here
-        set_(self, "terrains", _check_names("terrain", self.terrains, TERRAINS))
+        combos = [check_terrain_name(n) for n in self.terrains if COMBINE in str(n)]
+        set_(self, "terrains", _check_names("terrain", self.terrains, (*TERRAINS, *combos)))
+        parts = {part for name in self.terrains for part in terrain_parts(name)}
         set_(self, "heights", _check_levels("step height [m]", self.heights))
         for height in self.heights:
             check_at_most("step height [m]", height, MAX_HEIGHT)
@@ -233,13 +238,13 @@ class CampaignSpec:
             set_(self, "duration", duration)
         if self.run is not None:
             run = check_run(self.run)
-            if not set(self.terrains) & set(DEFAULT_RUNS):
+            if not parts & set(DEFAULT_RUNS):
                 raise InvalidParameterError(
                     "run [m]", run, f"left out: only {', '.join(DEFAULT_RUNS)} have one"
                 )
             set_(self, "run", run)
         if self.count is not None:
-            if "stairs" not in self.terrains:
+            if "stairs" not in parts:
                 raise InvalidParameterError(
                     "stairs count", self.count, "left out: only stairs have one"
                 )
@@ -253,14 +258,14 @@ class CampaignSpec:
         (:func:`biped.model.default_com_observer`).
         """
         from biped.model import default_com_observer
-        from biped.terrain import DEFAULT_RUNS
+        from biped.terrain import DEFAULT_RUNS, terrain_parts
 
         grid = itertools.product(self.terrains, self.heights, self.landings, self.feet, self.noises)
         return [
             Condition(
                 *cell,
-                run=self.run if cell[0] in DEFAULT_RUNS else None,
-                count=self.count if cell[0] == "stairs" else None,
+                run=self.run if set(terrain_parts(cell[0])) & set(DEFAULT_RUNS) else None,
+                count=self.count if "stairs" in terrain_parts(cell[0]) else None,
                 com_observer=observer,
             )
             for cell in grid
@@ -930,7 +935,7 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
         type=_name_list,
         default=["random-steps"],
         help="terrain(s), comma-separated (flat, step-up, step-down, stairs, random-steps, "
-        "slope, soft)",
+        "slope, soft, or several joined by +: step-up+stairs)",
     )
     p.add_argument(
         "--heights",

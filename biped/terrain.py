@@ -6,6 +6,11 @@ platform); ramps (slopes); and soft patches: plates on vertical springs of stiff
 ``K_g`` and damping ``C_g`` (the foot issue's ground), set in a raised platform.
 ``height_at`` gives the true unloaded ground height, for scoring only; ``goal_x`` is where
 a course counts as crossed.
+
+Terrains combine: ``make_terrain("step-up+slope+stairs")`` walks the parts one after the
+other, :data:`DEFAULT_GAP` of level ground between them, each part starting at the height
+where the previous one ended (the whole course raised so that nothing lies below the
+floor).
 """
 
 from __future__ import annotations
@@ -27,6 +32,8 @@ from pcfs.errors import (
 )
 
 __all__ = [
+    "COMBINE",
+    "DEFAULT_GAP",
     "DEFAULT_RUNS",
     "DEFAULT_STAIRS",
     "MAX_HEIGHT",
@@ -39,7 +46,10 @@ __all__ = [
     "Terrain",
     "check_run",
     "check_stairs_count",
+    "check_terrain_name",
+    "default_run",
     "make_terrain",
+    "terrain_parts",
 ]
 
 #: Half-width of every terrain block across the walking direction [m].
@@ -57,11 +67,12 @@ class Block:
 
 @dataclass(frozen=True)
 class Ramp:
-    """A slope rising from ``(x0, 0)`` at ``angle`` over ``length`` (horizontal)."""
+    """A slope rising from ``(x0, z0)`` at ``angle`` over ``length`` (horizontal)."""
 
     x0: float  # [m]
     length: float  # [m]
     angle: float  # [rad]
+    z0: float = 0.0  # height of its foot [m]
 
 
 @dataclass(frozen=True)
@@ -92,7 +103,7 @@ class Terrain:
         heights += [p.height for p in self.soft if p.x0 <= x < p.x1]
         for r in self.ramps:
             if r.x0 <= x < r.x0 + r.length:
-                heights.append((x - r.x0) * math.tan(r.angle))
+                heights.append(r.z0 + (x - r.x0) * math.tan(r.angle))
         return max(heights, default=0.0)
 
     def add_to(
@@ -131,7 +142,7 @@ class Terrain:
         thickness = 0.2  # ramp slab [m]
         for i, ramp in enumerate(self.ramps):
             c, s = math.cos(ramp.angle), math.sin(ramp.angle)
-            top = np.array([ramp.x0 + 0.5 * ramp.length, 0.0, 0.5 * ramp.length * s / c])
+            top = np.array([ramp.x0 + 0.5 * ramp.length, 0.0, ramp.z0 + 0.5 * ramp.length * s / c])
             center = top - 0.5 * thickness * np.array([-s, 0.0, c])
             spec.worldbody.add_geom(
                 name=f"terrain_ramp_{i}",
@@ -305,6 +316,93 @@ TERRAINS = {
     "soft": _soft,
 }
 
+#: Joins the parts of a combined course's name: ``step-up+stairs``.
+COMBINE = "+"
+#: Level ground between the parts of a combined course [m] (a stride and a half at
+#: 0.2 m/s), and the range :func:`make_terrain` accepts.
+DEFAULT_GAP, GAP_RANGE = 0.8, (0.0, 10.0)
+#: Where the plateau after a course's last change ends [m].
+_PLATEAU = 20.0
+
+
+def terrain_parts(name: str) -> tuple[str, ...]:
+    """The terrains a course name walks, in order: ``("stairs",)``, ``("step-up", "slope")``."""
+    return tuple(name.split(COMBINE))
+
+
+def check_terrain_name(name: str) -> str:
+    """``name``, if it is one of :data:`TERRAINS` or a combination of them.
+
+    A combination joins two or more terrains other than ``flat`` with :data:`COMBINE`
+    (``step-up+step-down``); a terrain may come back (``step-up+step-down+step-up``).
+
+    Raises:
+        InvalidParameterError: Not a string, an unknown part (the message names it), or
+            ``flat`` or an empty part in a combination.
+    """
+    if not isinstance(name, str):
+        raise InvalidParameterError("terrain", name, f"one of {', '.join(TERRAINS)}")
+    parts = terrain_parts(name)
+    for part in parts:
+        if part not in TERRAINS:
+            what = "terrain" if len(parts) == 1 else f"terrain {part!r} of {name!r}"
+            raise InvalidParameterError(
+                what, part, f"one of {', '.join(TERRAINS)}, or several joined by {COMBINE!r}"
+            )
+        if part == "flat" and len(parts) > 1:
+            raise InvalidParameterError(
+                f"terrain {part!r} of {name!r}", part, "left out: the gaps are level ground"
+            )
+    return name
+
+
+def default_run(name: str) -> float | None:
+    """The piece length a course name walks by default [m]: its parts' one default run.
+
+    None when no part has pieces (:data:`DEFAULT_RUNS`) or the parts' defaults differ.
+    """
+    runs = {DEFAULT_RUNS[p] for p in terrain_parts(name) if p in DEFAULT_RUNS}
+    return runs.pop() if len(runs) == 1 else None
+
+
+def _clip(block: Block, x0: float, x1: float, dz: float) -> Block | None:
+    """``block`` cut to ``[x0, x1)`` and raised by ``dz`` [m]; None if nothing is left."""
+    lo, hi = max(block.x0, x0), min(block.x1, x1)
+    return Block(lo, hi, block.height + dz) if hi > lo else None
+
+
+def _combined(name: str, parts: list[tuple[Terrain, float]], gap: float) -> Terrain:
+    """Parts, each with where it was built to start [m], ``gap`` apart, chained.
+
+    Each part keeps its own ground from its start to the next part's start (the last: its
+    plateau), raised so that it starts at the height where the previous part ended;
+    every part's floor (``z = 0`` in the part) becomes a block at that raised height.
+    Then the whole course is raised so that its lowest ground is at or above the floor.
+    """
+    level = 0.0  # where the previous part ended, before the lift [m]
+    pieces: list[tuple[Terrain, float, float, float]] = []  # part, x0, x1, raise [m]
+    for i, (part, x0) in enumerate(parts):
+        end = part.goal_x - GOAL_MARGIN  # its last change [m]
+        x1 = end + gap if i + 1 < len(parts) else end + _PLATEAU
+        before = part.height_at(x0 - 1e-6)
+        pieces.append((part, x0, x1, level - before))
+        level += part.height_at(end + 1e-6) - before
+    lift = max(0.0, -min(raise_by for *_, raise_by in pieces))
+    first = pieces[0][1]
+    blocks = [Block(-5.0, first, lift)] if lift > 0.0 else []
+    ramps, soft = [], []
+    for part, x0, x1, raise_by in pieces:
+        dz = raise_by + lift
+        if dz > 0.0:
+            blocks.append(Block(x0, x1, dz))
+        blocks += [b for b in (_clip(b, x0, x1, dz) for b in part.blocks) if b is not None]
+        ramps += [Ramp(r.x0, r.length, r.angle, r.z0 + dz) for r in part.ramps]
+        soft += [
+            SoftPatch(q.x0, q.x1, q.height + dz, q.stiffness, q.damping, q.mass) for q in part.soft
+        ]
+    goal_x = parts[-1][0].goal_x
+    return Terrain(name, tuple(blocks), tuple(ramps), tuple(soft), goal_x=goal_x)
+
 
 def make_terrain(
     name: str,
@@ -316,11 +414,18 @@ def make_terrain(
     damping: float = 200.0,
     run: float | None = None,
     count: int | None = None,
+    gap: float = DEFAULT_GAP,
 ) -> Terrain:
-    """A named terrain.
+    """A named terrain, or a combination of them (``step-up+slope``).
+
+    A combination builds its parts one after the other, each ``gap`` after the previous
+    one's last change and starting at the height where that one ended; every part gets
+    the same options, the stairs' ``count`` and the pieces' ``run`` (to the parts that
+    have them). Its k-th ``random-steps`` part (from 0) is the field of seed ``seed + k``.
 
     Args:
-        name: One of :data:`TERRAINS`.
+        name: One of :data:`TERRAINS`, or several of them but ``flat`` joined by
+            :data:`COMBINE`.
         height: Step height, or the largest difference between neighbouring footholds, or
             the rise of a slope, or how far soft plates stand above their platform [m],
             at most :data:`MAX_HEIGHT`.
@@ -334,13 +439,14 @@ def make_terrain(
             the terrains of :data:`DEFAULT_RUNS`.
         count: How many stairs (1 to :data:`MAX_STAIRS`); None: :data:`DEFAULT_STAIRS`.
             Only for ``stairs``.
+        gap: Level ground between the parts of a combination [m], in :data:`GAP_RANGE`.
 
     Raises:
         InvalidParameterError: An unknown name or a value out of its range (the message
-            names it), or a ``run`` for a terrain without pieces.
+            names it), a ``run`` for a terrain without pieces, or a ``count`` without
+            stairs.
     """
-    if name not in TERRAINS:
-        raise InvalidParameterError("terrain", name, f"one of {', '.join(TERRAINS)}")
+    parts = terrain_parts(check_terrain_name(name))
     check_non_negative("terrain height [m]", height)
     check_at_most("terrain height [m]", height, MAX_HEIGHT)
     check_seed("terrain seed", seed)
@@ -349,23 +455,40 @@ def make_terrain(
         raise InvalidParameterError("slope angle [deg]", math.degrees(angle), "in (0, 30)")
     check_positive("soft ground stiffness [N/m]", check_finite("stiffness", stiffness))
     check_non_negative("soft ground damping [N s/m]", damping)
-    options = {}
+    low, high = GAP_RANGE
+    if not low <= check_finite("gap [m]", gap) <= high:
+        raise InvalidParameterError("gap [m]", gap, f"in [{low:g}, {high:g}]")
     if run is not None:
-        if name not in DEFAULT_RUNS:
+        if not set(parts) & set(DEFAULT_RUNS):
             raise InvalidParameterError(
                 "run [m]", run, f"left out: only {', '.join(DEFAULT_RUNS)} have one"
             )
-        options["run"] = check_run(run)
+        run = check_run(run)
     if count is not None:
-        if name != "stairs":
+        if "stairs" not in parts:
             raise InvalidParameterError("stairs count", count, "left out: only stairs have one")
-        options["count"] = check_stairs_count(count)
-    return TERRAINS[name](
-        height=height,
-        distance=distance,
-        seed=seed,
-        angle=angle,
-        stiffness=stiffness,
-        damping=damping,
-        **options,
-    )
+        count = check_stairs_count(count)
+    built: list[tuple[Terrain, float]] = []
+    start, fields = distance, 0
+    for part in parts:
+        options: dict[str, float | int] = {}
+        if run is not None and part in DEFAULT_RUNS:
+            options["run"] = run
+        if count is not None and part == "stairs":
+            options["count"] = count
+        terrain = TERRAINS[part](
+            height=height,
+            distance=start,
+            seed=seed + fields,
+            angle=angle,
+            stiffness=stiffness,
+            damping=damping,
+            **options,
+        )
+        fields += part == "random-steps"
+        built.append((terrain, start))
+        if terrain.goal_x is not None:
+            start = terrain.goal_x - GOAL_MARGIN + gap
+    if len(built) == 1:
+        return built[0][0]
+    return _combined(name, built, gap)

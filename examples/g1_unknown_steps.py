@@ -30,7 +30,7 @@ import numpy as np  # noqa: E402
 
 from biped.episodes import WalkResult, run_walk  # noqa: E402
 from biped.model import default_com_observer  # noqa: E402
-from biped.terrain import Block, Terrain  # noqa: E402
+from biped.terrain import make_terrain  # noqa: E402
 from biped.video import FrameVideo  # noqa: E402
 from pcfs.clitools import check_output_file  # noqa: E402
 from pcfs.errors import PcfsError  # noqa: E402
@@ -39,8 +39,9 @@ from walking.landing import LANDING_MODES  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 
-#: The course: a 4 cm step up 1.175 m ahead, and back down 0.8 m further on.
-COURSE = Terrain("up-down", (Block(1.175, 1.975, 0.04),), goal_x=3.0)
+#: The course: a 4 cm step up 1.175 m ahead, and back down 0.8 m further on (a combined
+#: terrain, as ``biped walk --terrain step-up+step-down --gap 0.8``).
+COURSE = make_terrain("step-up+step-down", 0.04, distance=1.175, gap=0.8)
 
 
 def plot_landings(result: WalkResult, path: Path) -> Path:

@@ -123,6 +123,9 @@ def test_walk_json_and_log(tmp_path, capsys):
         (["walk", "--terrain", "slope", "--angle", "45"], "45"),
         (["walk", "--terrain", "soft", "--stiffness", "-5"], "-5"),
         (["walk", "--noise", "-1"], "-1"),
+        (["walk", "--terrain", "step-up+moon"], "'moon'"),
+        (["walk", "--terrain", "flat+stairs"], "'flat'"),
+        (["walk", "--terrain", "step-up+stairs", "--gap", "-1"], "gap [m]: -1"),
     ],
 )
 def test_walk_bad_input(capsys, argv, fragment):
@@ -229,6 +232,19 @@ def test_walk_run_and_count_keys(capsys):
     assert main(stairs) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["stairs_count"] == 2 and out["run_m"] == 0.3
+
+
+def test_walk_combined_terrain_keys(capsys):
+    """A combined course reaches the JSON: its name, its ``gap_m`` and each part's own keys
+    (the slope's angle, the stairs' count and run); a single terrain has no gap."""
+    argv = ["walk", "--terrain", "slope+stairs", "--gap", "0.5", "--duration", "0.3", "--json"]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["terrain"] == "slope+stairs" and out["gap_m"] == 0.5
+    assert out["slope_deg"] == 10.0 and out["stairs_count"] == 5 and out["run_m"] == 0.3
+    assert out["soft_stiffness_N_per_m"] is None
+    assert main(["walk", "--terrain", "stairs", "--duration", "0.3", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["gap_m"] is None
 
 
 def test_walk_com_observer(capsys):

@@ -40,7 +40,7 @@ def test_g1_walk_flat_example(tmp_path):
 
 def test_g1_unknown_steps_example(tmp_path):
     """Issue 6's demo: up 4 cm and down 4 cm, unknown to the planner, with the PI landing.
-    Its worst felt toe is 0.5 mm (measured; README): within the issue's 5 mm, where with the
+    Its worst felt toe is 1.0 mm (measured; README): within the issue's 5 mm, where with the
     kinematic CoM it was 2.5 mm, with 1 cm toes a toe resting on an edge's corner put the
     lower level 6.7 mm low (6.8 mm), and before the slip fix a toe that slid down the
     step's riser put it 14 mm high (19.9 mm)."""

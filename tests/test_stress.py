@@ -175,6 +175,18 @@ def test_run_keys_and_conditions():
     assert Condition.from_fields(json.loads(json.dumps(stairs.fields()))) == stairs
 
 
+def test_combined_terrains_are_conditions():
+    """A combination is a terrain of the grid: ``run`` and ``count`` go to it when one of
+    its parts has them, and its key names it."""
+    spec = CampaignSpec(
+        heights=(0.03,), terrains=("step-up+stairs", "step-up+step-down"), run=0.4, count=2
+    )
+    stairs, steps = spec.conditions()
+    assert (stairs.run, stairs.count, steps.run, steps.count) == (0.4, 2, None, None)
+    assert stairs.key().startswith("terrain=step-up+stairs;height_m=0.03;")
+    assert Condition.from_fields(json.loads(json.dumps(stairs.fields()))) == stairs
+
+
 def test_com_observer_keys_and_conditions():
     """The kinematic CoM keeps the old key; the observer is a grid dimension, innermost."""
     spec = CampaignSpec(heights=(0.04,), com_observers=("kinematic", "zmp"))
@@ -255,6 +267,10 @@ def test_cli_run_reaches_the_conditions_and_the_table(tmp_path, capsys):
         ({"heights": (0.01,), "terrains": ("flat", "step-up"), "run": 0.3}, "only stairs"),
         ({"heights": (0.01,), "terrains": ("random-steps",), "count": 3}, "only stairs"),
         ({"heights": (0.01,), "terrains": ("stairs",), "count": 0}, "stairs count: 0"),
+        ({"heights": (0.01,), "terrains": ("step-up+lava",)}, "'lava'"),
+        ({"heights": (0.01,), "terrains": ("step-up+step-down",), "run": 0.3}, "only stairs"),
+        ({"heights": (0.01,), "terrains": ("step-up+slope",), "count": 2}, "only stairs"),
+        ({"heights": (0.01,), "terrains": ("step-up+stairs",) * 2}, "distinct"),
     ],
 )
 def test_spec_names_the_bad_value(kwargs, fragment):

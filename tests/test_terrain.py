@@ -15,6 +15,7 @@ from biped.terrain import (
     MAX_STAIRS,
     RUN_RANGE,
     TERRAINS,
+    default_run,
     make_terrain,
 )
 from pcfs.errors import InvalidParameterError
@@ -175,3 +176,147 @@ def test_terrain_surfaces_are_as_hard_as_the_floor(name):
     for i in terrain:
         np.testing.assert_allclose(model.geom_solref[i], params.contact_solref, atol=1e-12)
         np.testing.assert_allclose(model.geom_friction[i], model.geom_friction[floor], atol=1e-12)
+
+
+# ----------------------------------------------------------------- combined courses
+
+
+def _part_profile(name: str, height: float, start: float, x: float, **kw) -> float:
+    """A standalone terrain's ground at ``x``, relative to its ground before ``start`` [m]."""
+    part = make_terrain(name, height, distance=start, **kw)
+    return part.height_at(x) - part.height_at(start - 1e-6)
+
+
+def test_combination_chains_the_parts_gap_apart():
+    """``step-up+slope+stairs``: each part starts ``gap`` after the previous one's last
+    change, at the height where that one ended (summed by hand from the parts alone)."""
+    import math
+
+    h, gap, d = 0.03, 0.6, 1.0
+    course = make_terrain("step-up+slope+stairs", h, distance=d, gap=gap)
+    slope_x0 = d + gap  # the step's last change is its edge at d
+    slope_len = h / math.tan(math.radians(10.0))
+    stairs_x0 = slope_x0 + slope_len + gap
+    for x, expected in [
+        (0.5, 0.0),
+        (d + 0.1, h),
+        (slope_x0 - 0.01, h),
+        (
+            slope_x0 + 0.5 * slope_len,
+            h + _part_profile("slope", h, slope_x0, slope_x0 + 0.5 * slope_len),
+        ),
+        (stairs_x0 - 0.01, 2 * h),
+        (stairs_x0 + 0.3 * 2 + 0.1, 2 * h + 3 * h),
+        (stairs_x0 + 0.3 * DEFAULT_STAIRS + 5.0, 2 * h + DEFAULT_STAIRS * h),
+    ]:
+        assert course.height_at(x) == pytest.approx(expected, abs=1e-12), x
+    assert course.goal_x == pytest.approx(stairs_x0 + 0.3 * DEFAULT_STAIRS + 1.0, abs=1e-12)
+    assert course.name == "step-up+slope+stairs"
+
+
+def test_combination_of_up_and_down_is_the_demo_block():
+    """A step up, then down 0.8 m on: one 0.8 m block, the demo's course."""
+    course = make_terrain("step-up+step-down", 0.04, distance=1.175, gap=0.8)
+    assert len(course.blocks) == 1
+    block = course.blocks[0]
+    assert (block.x0, block.x1, block.height) == pytest.approx((1.175, 1.975, 0.04), abs=1e-12)
+
+
+def test_combination_that_goes_below_the_start_is_raised():
+    """Down 4 cm twice: the whole course is raised 8 cm, so the robot starts on a platform
+    and no ground lies under the floor."""
+    course = make_terrain("step-down+step-down", 0.04, distance=1.0, gap=0.5)
+    assert course.height_at(0.0) == pytest.approx(0.08, abs=1e-12)
+    assert course.height_at(1.2) == pytest.approx(0.04, abs=1e-12)
+    assert course.height_at(2.0) == pytest.approx(0.0, abs=1e-12)
+    assert min(b.height for b in course.blocks) > 0.0
+
+
+def test_combination_fields_take_successive_seeds():
+    """The k-th random field of a combination is the standalone field of seed + k, raised
+    to where the first one ended."""
+    course = make_terrain("random-steps+random-steps", 0.04, seed=3, gap=0.5)
+    first = make_terrain("random-steps", 0.04, seed=3)
+    end = first.goal_x - 1.0
+    second = make_terrain("random-steps", 0.04, seed=4, distance=end + 0.5)
+    rise = first.height_at(end + 1e-6)
+    for x in np.arange(0.0, end, 0.05) + 0.01:
+        assert course.height_at(x) == pytest.approx(first.height_at(x), abs=1e-12)
+    for x in np.arange(end + 0.5, second.goal_x, 0.05) + 0.01:
+        assert course.height_at(x) == pytest.approx(rise + second.height_at(x), abs=1e-12)
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "slope+stairs",
+        "step-up+slope",
+        "step-down+slope",
+        "random-steps+soft+step-up",
+        "stairs+step-down",
+    ],
+)
+def test_combined_scene_surface_is_the_true_ground(name):
+    """A ray cast down onto the compiled scene meets the ground at ``height_at`` (an
+    independent computation: MuJoCo's geometry against the terrain's own formula), 1 cm
+    away from every edge, within 1e-6 m; and the scene stands without warnings."""
+    course = make_terrain(name, 0.04, seed=2)
+    model = compile_scene(terrain=course)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    edges = sorted(
+        {b.x0 for b in course.blocks}
+        | {b.x1 for b in course.blocks}
+        | {q.x0 for q in course.soft}
+        | {q.x1 for q in course.soft}
+        | {r.x0 + r.length for r in course.ramps}
+        | {r.x0 for r in course.ramps}
+    )
+    geom_id = np.zeros(1, dtype=np.int32)
+    checked = 0
+    for x in np.arange(0.3, course.goal_x, 0.037):
+        if min(abs(x - e) for e in edges) < 0.01:
+            continue
+        top = 2.0
+        dist = mujoco.mj_ray(
+            model, data, np.array([x, 0.6, top]), np.array([0.0, 0.0, -1.0]), None, 1, -1, geom_id
+        )
+        assert dist > 0.0, x
+        assert top - dist == pytest.approx(course.height_at(x), abs=1e-6), x
+        checked += 1
+    assert checked > 50
+    mujoco.mj_resetDataKeyframe(model, data, model.key("stand").id)
+    mujoco.mj_step(model, data, nstep=500)
+    assert warning_counts(data) == {}
+    assert data.qpos[2] == pytest.approx(0.76 + course.height_at(0.0), abs=0.02)
+
+
+@pytest.mark.parametrize(
+    "name, kwargs, fragment",
+    [
+        ("step-up+hills", {}, "'hills'"),
+        ("step-up+", {}, "''"),
+        ("flat+step-up", {}, "gaps are level"),
+        ("step-up+step-down", {"run": 0.3}, "only stairs"),
+        ("step-up+random-steps", {"count": 3}, "only stairs have one"),
+        ("step-up+step-down", {"gap": -0.1}, "gap"),
+        ("step-up+step-down", {"gap": float("nan")}, "gap"),
+    ],
+)
+def test_bad_combination_names_the_bad_value(name, kwargs, fragment):
+    with pytest.raises(InvalidParameterError) as error:
+        make_terrain(name, 0.04, **kwargs)
+    assert fragment in str(error.value)
+
+
+def test_combination_passes_run_and_count_to_the_parts_that_have_them():
+    course = make_terrain("stairs+random-steps", 0.02, run=0.4, count=2, distance=1.0, gap=0.5)
+    stairs_end = 1.0 + 2 * 0.4
+    assert course.height_at(stairs_end - 0.01) == pytest.approx(0.04, abs=1e-12)
+    # The field's footholds (the part's base and its last foothold's plateau are longer).
+    field = [b for b in course.blocks if b.x0 >= stairs_end + 0.5 - 1e-9 and b.x1 - b.x0 < 1.0]
+    assert len(field) == 13  # ceil(5 m / 0.4 m)
+    assert {round(b.x1 - b.x0, 9) for b in field} == {0.4}
+    assert default_run("stairs+random-steps") is None
+    assert default_run("step-up+random-steps+soft") == 0.25
+    assert default_run("step-up+step-down") is None
