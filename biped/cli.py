@@ -172,7 +172,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         gap=DEFAULT_GAP if args.gap is None else args.gap,
     )
     parts = terrain_parts(args.terrain)
-    landing = LandingParams(mode=args.landing)
+    landing = LandingParams(mode=args.landing, stance_reference=args.stance_reference)
     if not args.duration > 0:
         raise BipedError(f"--duration must be > 0, got {args.duration}")
     log_path = check_output_file("--log", args.log, (".npz",))
@@ -212,6 +212,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         "yaw_rate": args.yaw_rate,
         "seed": args.seed,
         "com_observer": observer,
+        "stance_reference": args.stance_reference,
         **result.metrics(),
         "versions": versions(),
     }
@@ -315,6 +316,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--landing",
         default="pi",
         help="pi (the paper's PI force control), pid, compliance, or off (flat-ground walk)",
+    )
+    p.add_argument(
+        "--stance-reference",
+        action="store_true",
+        help="plan the swing's end and the CoM height from the stance foot's command, not "
+        "its felt height (LandingParams.stance_reference; off by default)",
     )
     p.add_argument("--feet", default="pcfs", help="pcfs (spring toes) or rigid")
     p.add_argument(

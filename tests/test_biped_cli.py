@@ -236,7 +236,8 @@ def test_walk_run_and_count_keys(capsys):
 
 def test_walk_combined_terrain_keys(capsys):
     """A combined course reaches the JSON: its name, its ``gap_m`` and each part's own keys
-    (the slope's angle, the stairs' count and run); a single terrain has no gap."""
+    (the slope's angle, the stairs' count and run); a single terrain has no gap. And
+    ``--stance-reference`` reaches the JSON (``stance_reference``), off by default."""
     argv = ["walk", "--terrain", "slope+stairs", "--gap", "0.5", "--duration", "0.3", "--json"]
     assert main(argv) == 0
     out = json.loads(capsys.readouterr().out)
@@ -244,7 +245,10 @@ def test_walk_combined_terrain_keys(capsys):
     assert out["slope_deg"] == 10.0 and out["stairs_count"] == 5 and out["run_m"] == 0.3
     assert out["soft_stiffness_N_per_m"] is None
     assert main(["walk", "--terrain", "stairs", "--duration", "0.3", "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["gap_m"] is None
+    out = json.loads(capsys.readouterr().out)
+    assert out["gap_m"] is None and out["stance_reference"] is False
+    assert main(["walk", "--duration", "0.3", "--stance-reference", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["stance_reference"] is True
 
 
 def test_walk_com_observer(capsys):

@@ -739,6 +739,30 @@ def test_landing_wait_classification(benchmarks_on_path):
     assert summary["median_wait_s"] == pytest.approx(0.075, abs=1e-12)
 
 
+def test_stance_reference_benchmark_summary(benchmarks_on_path):
+    """benchmarks/bench_stance_reference.py's summary of one setting: crossed, the seeds
+    not crossed, the worst felt toe's median and count within 5 mm (None not counted),
+    the median peak."""
+    import bench_stance_reference as bench
+
+    def row(seed, crossed, error, peak):
+        return {
+            "seed": seed,
+            "crossed": crossed,
+            "max_landing_height_error_m": error,
+            "peak_impact_N": peak,
+        }
+
+    rows = [row(3, True, 0.002, 600.0), row(1, False, 0.008, 900.0), row(2, True, None, 700.0)]
+    summary = bench.summarize(rows)
+    assert summary["episodes"] == 3 and summary["crossed"] == 2
+    assert summary["not_crossed_seeds"] == [1]
+    assert summary["median_worst_felt_error_m"] == pytest.approx(0.005, abs=1e-12)
+    assert summary["within_5mm"] == 1
+    assert summary["median_peak_impact_N"] == 700.0
+    assert bench.summarize([])["median_peak_impact_N"] is None
+
+
 def test_benchmark_counts_exit_with_code_2(benchmarks_on_path, capsys):
     """The benchmarks' shared count check: a count below 1 is a usage error (exit code 2,
     the option and its value named), 1 passes."""

@@ -243,6 +243,31 @@ def test_landing_params_name_the_bad_value():
         LandingParams(mode="hop")
     with pytest.raises(InvalidParameterError, match="-0.1"):
         LandingParams(ki=-0.1)
+    with pytest.raises(InvalidParameterError, match="stance_reference: 'yes'"):
+        LandingParams(stance_reference="yes")
+    with pytest.raises(InvalidParameterError, match="stance_depth"):
+        LandingParams(stance_depth=float("nan"))
+
+
+def test_support_height_is_the_felt_ground_or_the_stance_command():
+    """The ground the swing and the CoM height plan from: the support foot's felt height
+    by default; with stance_reference, the ground its command stands for, stance_depth
+    below that command's sole (the foot frame ``_frame_above_ground`` over its toes):
+    a command 5 mm higher plans 5 mm higher, whatever the felt height says."""
+    from walking import WalkingController
+
+    felt = WalkingController()
+    felt.felt["left"] = 0.031
+    felt._frame_above_ground = 0.040
+    z_cmd = {"left": 0.080, "right": 0.200}
+    assert felt._support_height("left", z_cmd) == 0.031
+    params = LandingParams(stance_reference=True, stance_depth=0.004)
+    command = WalkingController(landing=params)
+    command.felt["left"] = 0.031
+    command._frame_above_ground = 0.040
+    assert command._support_height("left", z_cmd) == pytest.approx(0.044, abs=1e-12)
+    z_cmd["left"] += 0.005
+    assert command._support_height("left", z_cmd) == pytest.approx(0.049, abs=1e-12)
 
 
 def test_landing_follows_the_plan_at_zero_force_error():
@@ -446,6 +471,24 @@ def test_crosses_an_unknown_step_up_where_the_flat_walker_falls():
     assert len(normals) >= 40 and min(normals) >= 0.99
     assert pi.landings >= 10
     assert pi.unsensed_contact_time_s < 0.1
+
+
+def test_stance_reference_softens_the_landings_on_predicted_ground():
+    """With the swing and the CoM height planned from the stance foot's command
+    (LandingParams.stance_reference), the +4 cm course is crossed and its landings on
+    predicted ground peak at most 400 N (measured 367 N; 583 N with the felt ground, the
+    test above): they all meet the ground with the same clearance, where from the felt
+    ground a landed foot frozen above it lowers the robot and the next swing lands
+    earlier in its descent. Its landing on the unknown step is the harder one here
+    (measured 754 N; 365 N with the felt ground): the README's landing section."""
+    from biped.episodes import run_course, split_landing_peaks
+
+    result = run_course("step-up", 0.04, landing=LandingParams(stance_reference=True))
+    assert result.crossed and not result.fell
+    assert result.max_landing_height_error_m <= 0.005
+    surprises, predicted = split_landing_peaks(result.landing_log)
+    assert len(predicted) >= 10
+    assert max(predicted) <= 400.0
 
 
 def test_crosses_an_unknown_step_down():

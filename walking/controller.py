@@ -273,7 +273,7 @@ class WalkingController:
             sigma = _smoothstep(progress) if support != "both" else 1.0
             if p.enabled:
                 # From where it lifted off to the predicted ground: the stance foot's.
-                predicted = self.felt[stance] + self._frame_above_ground
+                predicted = self._support_height(stance, z_cmd) + self._frame_above_ground
                 z_ref = T[swing][2, 3] + (1 - sigma) * self.offset[swing] + sigma * predicted
                 tilt[swing] = (1 - sigma) * self.tilt[swing]
             else:
@@ -333,15 +333,18 @@ class WalkingController:
                     self._felt_forces = np.asarray(estimate.feet[side].forces, dtype=float)
         # CoM height: follows the felt ground under the support (weighted in double support).
         # (placo plans the CoM at the walking height above z = 0 wherever the feet are.)
-        h = self.felt[stance] if p.enabled and stance else self._ground0
+        h = self._support_height(stance, z_cmd) if p.enabled and stance else self._ground0
         if (
             p.enabled
             and support == "both"
             and landing is not None
             and landing.record.touchdown_time
         ):
-            felt_new = self._felt_height(self._felt_candidate)
-            h_new = h if felt_new is None else felt_new
+            if p.stance_reference:
+                h_new = self._support_height(landing.record.side, z_cmd)
+            else:
+                felt_new = self._felt_height(self._felt_candidate)
+                h_new = h if felt_new is None else felt_new
             h = (1 - share) * h + share * h_new
         a = 1.0 - math.exp(-self.dt / p.com_height_time_constant)
         self._com_height += a * (h - self._com_height)
@@ -350,6 +353,24 @@ class WalkingController:
             if p.enabled:
                 T[side][:3, :3] = T[side][:3, :3] @ _tilt_matrix(tilt[side])
         return T["left"], T["right"]
+
+    def _support_height(self, side: str, z_cmd: dict[str, float]) -> float:
+        """The ground under a support foot that the swing and the CoM height plan from [m].
+
+        Its felt height; with ``LandingParams.stance_reference``, the ground its command
+        stands for: ``z_cmd - frame + stance_depth``. The body stands where that command
+        puts it, so a landed foot frozen 5 mm above its felt ground (its force control
+        lifted it) lowers the whole robot by 5 mm against the felt ground, and a swing
+        planned onto the felt ground meets it earlier in its descent, faster.
+
+        Args:
+            side: The support foot.
+            z_cmd: This step's foot frame height commands [m].
+        """
+        p = self.landing_params
+        if p.stance_reference:
+            return z_cmd[side] - self._frame_above_ground + p.stance_depth
+        return self.felt[side]
 
     def _past_touchdown(self, support: str) -> bool:
         """The plan's clock has reached the landing's planned touchdown.

@@ -57,7 +57,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pcfs.errors import InvalidParameterError, check_non_negative, check_positive
+from pcfs.errors import InvalidParameterError, check_finite, check_non_negative, check_positive
 from pcfs.landing import LandingController, LandingGains, LowPassFilter, make_controller
 
 __all__ = ["LANDING_MODES", "FootLanding", "LandingParams", "LandingRecord"]
@@ -113,6 +113,14 @@ class LandingParams:
     retilt_threshold: float = 0.03  # stance foot tilt error that re-takes its tilt [rad]
     retilt_time_constant: float = 0.03  # stance tilt following the measured one [s]
     roll_weight: float = 10.0  # a partly landed foot's roll against its pitch [-]
+    # The swing foot's predicted ground and the CoM height follow the stance foot's
+    # command (``stance_depth`` above it) instead of its felt height: the body stands where
+    # the landed foot's frozen command puts it, which the felt ground does not say. Off by
+    # default (measured, not yet the default: the README's landing section).
+    stance_reference: bool = False
+    # ... how far a landed foot's frozen command sits below its felt ground on flat ground,
+    # with the default gains (measured: 3.3 to 4.1 mm over nine flat steps) [m]
+    stance_depth: float = 0.0036
 
     def __post_init__(self) -> None:
         if self.mode not in LANDING_MODES:
@@ -149,6 +157,9 @@ class LandingParams:
             "roll_weight",
         ):
             check_positive(name, getattr(self, name))
+        if not isinstance(self.stance_reference, bool):
+            raise InvalidParameterError("stance_reference", self.stance_reference, "True or False")
+        check_finite("stance_depth [m]", self.stance_depth)
         if not 0.0 < self.start_fraction < 1.0:
             raise InvalidParameterError("landing start fraction", self.start_fraction, "in (0, 1)")
 
