@@ -169,7 +169,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         stiffness=args.stiffness,
         run=args.run,
         count=args.count,
-        gap=DEFAULT_GAP if args.gap is None else args.gap,
+        gap=args.gap,
     )
     parts = terrain_parts(args.terrain)
     landing = LandingParams(mode=args.landing, stance_reference=args.stance_reference)

@@ -543,7 +543,8 @@ def run_course(
     """Walk a named terrain course at ``vx`` until its goal (the episode of ``biped stress``).
 
     Args:
-        terrain: A name of :data:`biped.terrain.TERRAINS`.
+        terrain: A name of :data:`biped.terrain.TERRAINS`, or a combination of them
+            (``step-up+stairs``, its parts :data:`biped.terrain.DEFAULT_GAP` apart).
         height: Its ``--height`` [m].
         seed: Seed of the terrain and of the sensor noise.
         landing: Landing mode.

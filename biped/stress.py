@@ -200,10 +200,8 @@ class CampaignSpec:
 
     def __post_init__(self) -> None:
         from biped.terrain import (
-            COMBINE,
             DEFAULT_RUNS,
             MAX_HEIGHT,
-            TERRAINS,
             check_run,
             check_stairs_count,
             check_terrain_name,
@@ -211,8 +209,9 @@ class CampaignSpec:
         )
 
         set_ = object.__setattr__  # frozen: normalise the fields once, here
-        combos = [check_terrain_name(n) for n in self.terrains if COMBINE in str(n)]
-        set_(self, "terrains", _check_names("terrain", self.terrains, (*TERRAINS, *combos)))
+        for name in self.terrains:  # each one named in its error, combinations too
+            check_terrain_name(name)
+        set_(self, "terrains", _check_names("terrain", self.terrains, self.terrains))
         parts = {part for name in self.terrains for part in terrain_parts(name)}
         set_(self, "heights", _check_levels("step height [m]", self.heights))
         for height in self.heights:

@@ -36,6 +36,7 @@ __all__ = [
     "DEFAULT_GAP",
     "DEFAULT_RUNS",
     "DEFAULT_STAIRS",
+    "GAP_RANGE",
     "MAX_HEIGHT",
     "MAX_STAIRS",
     "RUN_RANGE",
@@ -49,11 +50,14 @@ __all__ = [
     "check_terrain_name",
     "default_run",
     "make_terrain",
+    "part_seed",
     "terrain_parts",
 ]
 
 #: Half-width of every terrain block across the walking direction [m].
 HALF_WIDTH = 1.0
+#: How far the level ground after a course's last change reaches [m].
+_PLATEAU = 20.0
 
 
 @dataclass(frozen=True)
@@ -224,7 +228,9 @@ def _flat(**_: float) -> Terrain:
 
 
 def _step_up(height: float, distance: float, **_: float) -> Terrain:
-    return Terrain("step-up", (Block(distance, distance + 20.0, height),), goal_x=distance + 1.0)
+    return Terrain(
+        "step-up", (Block(distance, distance + _PLATEAU, height),), goal_x=distance + 1.0
+    )
 
 
 def _step_down(height: float, distance: float, **_: float) -> Terrain:
@@ -238,7 +244,7 @@ def _slope(height: float, distance: float, angle: float = 0.1, **_: float) -> Te
     length = rise / math.tan(angle)
     return Terrain(
         "slope",
-        (Block(distance + length, distance + length + 20.0, rise),),
+        (Block(distance + length, distance + length + _PLATEAU, rise),),
         (Ramp(distance, length, angle),),
         goal_x=distance + length + GOAL_MARGIN,
     )
@@ -264,7 +270,7 @@ def _soft(
         for i in range(count)
     )
     end = distance + count * run
-    blocks = (Block(-5.0, distance, base), Block(end, end + 20.0, base))
+    blocks = (Block(-5.0, distance, base), Block(end, end + _PLATEAU, base))
     return Terrain("soft", blocks, soft=plates, goal_x=end + GOAL_MARGIN)
 
 
@@ -276,7 +282,8 @@ def _stairs(
     **_: float,
 ) -> Terrain:
     blocks = tuple(
-        Block(distance + i * run, distance + 20.0, (i + 1) * height) for i in range(int(count))
+        Block(distance + i * run, distance + int(count) * run + _PLATEAU, (i + 1) * height)
+        for i in range(int(count))
     )
     return Terrain("stairs", blocks, goal_x=distance + int(count) * run + GOAL_MARGIN)
 
@@ -302,7 +309,7 @@ def _random_steps(
         level = max(0.0, level + rng.uniform(-height, height))
         blocks.append(Block(x, x + run, level))
         x += run
-    blocks.append(Block(x, x + 20.0, level))
+    blocks.append(Block(x, x + _PLATEAU, level))
     return Terrain("random-steps", tuple(blocks), goal_x=x + GOAL_MARGIN)
 
 
@@ -321,8 +328,6 @@ COMBINE = "+"
 #: Level ground between the parts of a combined course [m] (a stride and a half at
 #: 0.2 m/s), and the range :func:`make_terrain` accepts.
 DEFAULT_GAP, GAP_RANGE = 0.8, (0.0, 10.0)
-#: Where the plateau after a course's last change ends [m].
-_PLATEAU = 20.0
 
 
 def terrain_parts(name: str) -> tuple[str, ...]:
@@ -354,6 +359,17 @@ def check_terrain_name(name: str) -> str:
                 f"terrain {part!r} of {name!r}", part, "left out: the gaps are level ground"
             )
     return name
+
+
+def part_seed(seed: int, k: int) -> int:
+    """The seed of a combination's k-th ``random-steps`` part (from 0).
+
+    ``seed`` for the first; for the others one drawn from ``(seed, k)`` by
+    :class:`numpy.random.SeedSequence`, so that no part is another seed's first field.
+    """
+    if k == 0:
+        return seed
+    return int(np.random.SeedSequence((seed, k)).generate_state(1)[0])
 
 
 def default_run(name: str) -> float | None:
@@ -414,14 +430,16 @@ def make_terrain(
     damping: float = 200.0,
     run: float | None = None,
     count: int | None = None,
-    gap: float = DEFAULT_GAP,
+    gap: float | None = None,
 ) -> Terrain:
     """A named terrain, or a combination of them (``step-up+slope``).
 
     A combination builds its parts one after the other, each ``gap`` after the previous
     one's last change and starting at the height where that one ended; every part gets
     the same options, the stairs' ``count`` and the pieces' ``run`` (to the parts that
-    have them). Its k-th ``random-steps`` part (from 0) is the field of seed ``seed + k``.
+    have them). Its first ``random-steps`` part is the field of ``seed``; the k-th after it
+    (k >= 1) is the field of a seed drawn from ``(seed, k)`` (:func:`part_seed`), so that no
+    part is the field of another seed's course.
 
     Args:
         name: One of :data:`TERRAINS`, or several of them but ``flat`` joined by
@@ -439,12 +457,13 @@ def make_terrain(
             the terrains of :data:`DEFAULT_RUNS`.
         count: How many stairs (1 to :data:`MAX_STAIRS`); None: :data:`DEFAULT_STAIRS`.
             Only for ``stairs``.
-        gap: Level ground between the parts of a combination [m], in :data:`GAP_RANGE`.
+        gap: Level ground between the parts of a combination [m], in :data:`GAP_RANGE`;
+            None: :data:`DEFAULT_GAP`. Only for combinations.
 
     Raises:
         InvalidParameterError: An unknown name or a value out of its range (the message
-            names it), a ``run`` for a terrain without pieces, or a ``count`` without
-            stairs.
+            names it), a ``run`` for a terrain without pieces, a ``count`` without
+            stairs, or a ``gap`` for a single terrain.
     """
     parts = terrain_parts(check_terrain_name(name))
     check_non_negative("terrain height [m]", height)
@@ -455,8 +474,12 @@ def make_terrain(
         raise InvalidParameterError("slope angle [deg]", math.degrees(angle), "in (0, 30)")
     check_positive("soft ground stiffness [N/m]", check_finite("stiffness", stiffness))
     check_non_negative("soft ground damping [N s/m]", damping)
+    if gap is None:
+        gap = DEFAULT_GAP
+    elif len(parts) == 1:
+        raise InvalidParameterError("gap [m]", gap, "left out: only combinations have one")
     low, high = GAP_RANGE
-    if not low <= check_finite("gap [m]", gap) <= high:
+    if isinstance(gap, bool) or not low <= check_finite("gap [m]", gap) <= high:
         raise InvalidParameterError("gap [m]", gap, f"in [{low:g}, {high:g}]")
     if run is not None:
         if not set(parts) & set(DEFAULT_RUNS):
@@ -479,7 +502,7 @@ def make_terrain(
         terrain = TERRAINS[part](
             height=height,
             distance=start,
-            seed=seed + fields,
+            seed=part_seed(seed, fields),
             angle=angle,
             stiffness=stiffness,
             damping=damping,

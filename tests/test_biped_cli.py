@@ -126,6 +126,8 @@ def test_walk_json_and_log(tmp_path, capsys):
         (["walk", "--terrain", "step-up+moon"], "'moon'"),
         (["walk", "--terrain", "flat+stairs"], "'flat'"),
         (["walk", "--terrain", "step-up+stairs", "--gap", "-1"], "gap [m]: -1"),
+        (["walk", "--terrain", "stairs", "--gap", "0.5"], "only combinations"),
+        (["walk", "--landing", "off", "--stance-reference"], "landing off"),
     ],
 )
 def test_walk_bad_input(capsys, argv, fragment):

@@ -17,6 +17,7 @@ from biped.terrain import (
     TERRAINS,
     default_run,
     make_terrain,
+    part_seed,
 )
 from pcfs.errors import InvalidParameterError
 from pcfs.mujoco_foot import warning_counts
@@ -232,18 +233,35 @@ def test_combination_that_goes_below_the_start_is_raised():
     assert min(b.height for b in course.blocks) > 0.0
 
 
-def test_combination_fields_take_successive_seeds():
-    """The k-th random field of a combination is the standalone field of seed + k, raised
-    to where the first one ended."""
+def test_combination_fields_take_their_own_seeds():
+    """The first random field of a combination is the standalone field of ``seed``; the
+    second is the field of ``part_seed(seed, 1)``, raised to where the first one ended,
+    and not the field of seed + 1 (which ``biped stress`` walks as another episode)."""
     course = make_terrain("random-steps+random-steps", 0.04, seed=3, gap=0.5)
     first = make_terrain("random-steps", 0.04, seed=3)
     end = first.goal_x - 1.0
-    second = make_terrain("random-steps", 0.04, seed=4, distance=end + 0.5)
+    assert part_seed(3, 0) == 3 and part_seed(3, 1) not in (3, 4)
+    second = make_terrain("random-steps", 0.04, seed=part_seed(3, 1), distance=end + 0.5)
     rise = first.height_at(end + 1e-6)
     for x in np.arange(0.0, end, 0.05) + 0.01:
         assert course.height_at(x) == pytest.approx(first.height_at(x), abs=1e-12)
     for x in np.arange(end + 0.5, second.goal_x, 0.05) + 0.01:
         assert course.height_at(x) == pytest.approx(rise + second.height_at(x), abs=1e-12)
+    next_seed = make_terrain("random-steps", 0.04, seed=4, distance=end + 0.5)
+    assert [b.height for b in next_seed.blocks] != [b.height for b in second.blocks]
+
+
+def test_long_stairs_reach_their_plateau():
+    """Stairs longer than the plateau (six 2 m runs): the ground stays at the top after
+    the last stair, alone and in a combination 10 m before the next part (no hole down
+    to the floor, and the next part starts at the stairs' top)."""
+    stairs = make_terrain("stairs", 0.04, distance=1.0, run=2.0, count=6)
+    assert stairs.height_at(1.0 + 12.0 + 15.0) == pytest.approx(0.24, abs=1e-12)
+    course = make_terrain("stairs+step-up", 0.04, distance=1.0, run=2.0, count=6, gap=10.0)
+    for x in (14.0, 20.0, 22.5):
+        assert course.height_at(x) == pytest.approx(0.24, abs=1e-12), x
+    assert course.height_at(23.5) == pytest.approx(0.28, abs=1e-12)
+    assert all(b.x1 > b.x0 for b in course.blocks)
 
 
 @pytest.mark.parametrize(
@@ -301,6 +319,8 @@ def test_combined_scene_surface_is_the_true_ground(name):
         ("step-up+random-steps", {"count": 3}, "only stairs have one"),
         ("step-up+step-down", {"gap": -0.1}, "gap"),
         ("step-up+step-down", {"gap": float("nan")}, "gap"),
+        ("step-up+step-down", {"gap": True}, "gap [m]: True"),
+        ("stairs", {"gap": 0.5}, "only combinations have one"),
     ],
 )
 def test_bad_combination_names_the_bad_value(name, kwargs, fragment):

@@ -247,13 +247,20 @@ def test_landing_params_name_the_bad_value():
         LandingParams(stance_reference="yes")
     with pytest.raises(InvalidParameterError, match="stance_depth"):
         LandingParams(stance_depth=float("nan"))
+    with pytest.raises(InvalidParameterError, match="stance_depth .m.: '0.004'"):
+        LandingParams(stance_depth="0.004")
+    with pytest.raises(InvalidParameterError, match="0.1 .must be in"):
+        LandingParams(stance_depth=0.1)
+    with pytest.raises(InvalidParameterError, match="landing off"):
+        LandingParams(mode="off", stance_reference=True)
 
 
 def test_support_height_is_the_felt_ground_or_the_stance_command():
     """The ground the swing and the CoM height plan from: the support foot's felt height
-    by default; with stance_reference, the ground its command stands for, stance_depth
-    below that command's sole (the foot frame ``_frame_above_ground`` over its toes):
-    a command 5 mm higher plans 5 mm higher, whatever the felt height says."""
+    by default; with stance_reference, the ground its command stands for: stance_depth
+    above that command's sole (the command less the foot frame's height over its toes,
+    ``_frame_above_ground``), a command 5 mm higher plans 5 mm higher, whatever the felt
+    height says."""
     from walking import WalkingController
 
     felt = WalkingController()

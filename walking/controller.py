@@ -341,6 +341,7 @@ class WalkingController:
             and landing.record.touchdown_time
         ):
             if p.stance_reference:
+                # The landing foot's command: its force control's output until it freezes.
                 h_new = self._support_height(landing.record.side, z_cmd)
             else:
                 felt_new = self._felt_height(self._felt_candidate)

@@ -53,6 +53,7 @@ front and a rear toe bear, its pitch follows.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -116,7 +117,8 @@ class LandingParams:
     # The swing foot's predicted ground and the CoM height follow the stance foot's
     # command (``stance_depth`` above it) instead of its felt height: the body stands where
     # the landed foot's frozen command puts it, which the felt ground does not say. Off by
-    # default (measured, not yet the default: the README's landing section).
+    # default (measured, not yet the default: the README's landing section). The landing
+    # log's ``predicted_height`` stays the felt ground under the stance foot either way.
     stance_reference: bool = False
     # ... how far a landed foot's frozen command sits below its felt ground on flat ground,
     # with the default gains (measured: 3.3 to 4.1 mm over nine flat steps) [m]
@@ -159,7 +161,15 @@ class LandingParams:
             check_positive(name, getattr(self, name))
         if not isinstance(self.stance_reference, bool):
             raise InvalidParameterError("stance_reference", self.stance_reference, "True or False")
-        check_finite("stance_depth [m]", self.stance_depth)
+        if self.stance_reference and not self.enabled:
+            raise InvalidParameterError(
+                "stance_reference", True, "False with landing off (it plans no landing)"
+            )
+        depth = self.stance_depth
+        if isinstance(depth, bool) or not isinstance(depth, numbers.Real):
+            raise InvalidParameterError("stance_depth [m]", depth, "a real number")
+        if not abs(check_finite("stance_depth [m]", depth)) <= 0.05:
+            raise InvalidParameterError("stance_depth [m]", depth, "in [-0.05, 0.05]")
         if not 0.0 < self.start_fraction < 1.0:
             raise InvalidParameterError("landing start fraction", self.start_fraction, "in (0, 1)")
 
