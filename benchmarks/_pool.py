@@ -31,6 +31,25 @@ def check_counts(parser: argparse.ArgumentParser, args: argparse.Namespace, *nam
             parser.error(f"--{name} must be >= 1, got {value}")
 
 
+def parse_field_args(parser: argparse.ArgumentParser) -> argparse.Namespace:
+    """Parse a :func:`field_parser`'s options; exit with code 2 on a bad count, a
+    ``--height`` that is not > 0 or a negative ``--seed0``."""
+    args = parser.parse_args()
+    check_counts(parser, args, "episodes", "workers")
+    if not args.height > 0.0:
+        parser.error(f"--height must be > 0, got {args.height}")
+    if args.seed0 < 0:
+        parser.error(f"--seed0 must be >= 0, got {args.seed0}")
+    return args
+
+
+def paired_tasks(args: argparse.Namespace) -> list[tuple[float, int, bool]]:
+    """``(height, seed, flag)`` for every seed of ``args``, first with ``flag`` False, then
+    True: a field walked twice, without and with the change a benchmark compares."""
+    seeds = range(args.seed0, args.seed0 + args.episodes)
+    return [(args.height, seed, flag) for flag in (False, True) for seed in seeds]
+
+
 def run_tasks(fn: Callable, tasks: Sequence, workers: int) -> list:
     """``fn(task)`` for every task on ``workers`` processes, progress on stderr.
 

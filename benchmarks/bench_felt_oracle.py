@@ -21,7 +21,7 @@ import json
 import time
 
 import numpy as np
-from _pool import check_counts, field_parser, run_tasks
+from _pool import field_parser, paired_tasks, parse_field_args, run_tasks
 
 
 def episode(args: tuple) -> dict:
@@ -85,15 +85,8 @@ def episode(args: tuple) -> dict:
 
 def main() -> None:
     parser = field_parser(__doc__)
-    args = parser.parse_args()
-    check_counts(parser, args, "episodes", "workers")
-    if not args.height > 0.0:
-        parser.error(f"--height must be > 0, got {args.height}")
-    tasks = [
-        (args.height, seed, oracle)
-        for oracle in (False, True)
-        for seed in range(args.seed0, args.seed0 + args.episodes)
-    ]
+    args = parse_field_args(parser)
+    tasks = paired_tasks(args)
     start = time.perf_counter()
     rows = run_tasks(episode, tasks, args.workers)
     summary = {"height_m": args.height, "episodes": args.episodes}

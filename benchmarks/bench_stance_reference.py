@@ -17,7 +17,7 @@ import json
 import statistics
 import time
 
-from _pool import check_counts, field_parser, run_tasks
+from _pool import field_parser, paired_tasks, parse_field_args, run_tasks
 
 #: The felt-ground tolerance of the issue [m].
 FELT_TOLERANCE = 0.005
@@ -57,17 +57,8 @@ def summarize(rows: list[dict]) -> dict:
 
 def main() -> None:
     parser = field_parser(__doc__)
-    args = parser.parse_args()
-    check_counts(parser, args, "episodes", "workers")
-    if not args.height > 0.0:
-        parser.error(f"--height must be > 0, got {args.height}")
-    if args.seed0 < 0:
-        parser.error(f"--seed0 must be >= 0, got {args.seed0}")
-    tasks = [
-        (args.height, seed, reference)
-        for reference in (False, True)
-        for seed in range(args.seed0, args.seed0 + args.episodes)
-    ]
+    args = parse_field_args(parser)
+    tasks = paired_tasks(args)
     start = time.perf_counter()
     rows = run_tasks(episode, tasks, args.workers)
     out = {

@@ -739,6 +739,29 @@ def test_landing_wait_classification(benchmarks_on_path):
     assert summary["median_wait_s"] == pytest.approx(0.075, abs=1e-12)
 
 
+def test_paired_field_benchmarks_parse_and_pair(benchmarks_on_path, capsys, monkeypatch):
+    """The field benchmarks that walk each seed twice: their options (a negative --seed0
+    is a usage error, exit code 2, named) and their tasks, every seed without the change
+    and then with it."""
+    import sys
+
+    from _pool import field_parser, paired_tasks, parse_field_args
+
+    monkeypatch.setattr(sys, "argv", ["bench", "--episodes", "2", "--seed0", "5"])
+    args = parse_field_args(field_parser("doc"))
+    assert paired_tasks(args) == [
+        (0.04, 5, False),
+        (0.04, 6, False),
+        (0.04, 5, True),
+        (0.04, 6, True),
+    ]
+    monkeypatch.setattr(sys, "argv", ["bench", "--seed0", "-1"])
+    with pytest.raises(SystemExit) as exit_info:
+        parse_field_args(field_parser("doc"))
+    assert exit_info.value.code == 2
+    assert "--seed0 must be >= 0, got -1" in capsys.readouterr().err
+
+
 def test_stance_reference_benchmark_summary(benchmarks_on_path):
     """benchmarks/bench_stance_reference.py's summary of one setting: crossed, the seeds
     not crossed, the worst felt toe's median and count within 5 mm (None not counted),
