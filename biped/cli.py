@@ -151,6 +151,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     from biped.sim import Push
     from biped.terrain import (
         DEFAULT_GAP,
+        DEFAULT_RUNS,
         DEFAULT_STAIRS,
         default_run,
         make_terrain,
@@ -204,6 +205,11 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         "slope_deg": args.angle if "slope" in parts else None,
         "soft_stiffness_N_per_m": args.stiffness if "soft" in parts else None,
         "run_m": default_run(args.terrain) if args.run is None else args.run,
+        # each part's piece length, in the course's order (None: a part without pieces)
+        "part_runs_m": [
+            (DEFAULT_RUNS[part] if args.run is None else args.run) if part in DEFAULT_RUNS else None
+            for part in parts
+        ],
         "stairs_count": (args.count or DEFAULT_STAIRS) if "stairs" in parts else None,
         "gap_m": (DEFAULT_GAP if args.gap is None else args.gap) if len(parts) > 1 else None,
         "noise": args.noise,

@@ -538,6 +538,7 @@ def run_course(
     distance: float | None = None,
     run: float | None = None,
     count: int | None = None,
+    gap: float | None = None,
     **kwargs,
 ) -> WalkResult:
     """Walk a named terrain course at ``vx`` until its goal (the episode of ``biped stress``).
@@ -555,13 +556,17 @@ def run_course(
         distance: Where the terrain starts [m] (default: :func:`make_terrain`'s).
         run: Length of each stair, foothold or soft plate [m] (default: the terrain's).
         count: How many stairs (default: five).
+        gap: Level ground between a combination's parts [m] (default:
+            :data:`biped.terrain.DEFAULT_GAP`; only for a combination).
         **kwargs: Passed on to :func:`run_walk`.
     """
     from biped.terrain import make_terrain
     from walking import WalkCommand
 
     options = {} if distance is None else {"distance": distance}
-    course = make_terrain(terrain, height=height, seed=seed, run=run, count=count, **options)
+    course = make_terrain(
+        terrain, height=height, seed=seed, run=run, count=count, gap=gap, **options
+    )
     if duration is None:
         goal = course.goal_x if course.goal_x is not None else 3.0
         duration = 1.0 + goal / (0.6 * vx)

@@ -101,12 +101,16 @@ class Condition:
     run: float | None = None  # stair / foothold / soft plate length [m]; None: the default
     count: int | None = None  # how many stairs; None: the default
     com_observer: str = "kinematic"  # the stabilizer's CoM (walking.COM_OBSERVERS)
+    gap: float | None = None  # level ground between a combination's parts [m]; None: default
+    # LandingParams.stance_reference (only with a landing that plans: never with off)
+    stance_reference: bool = False
 
     def key(self) -> str:
         """A stable text key (floats by ``repr``, so a JSON round trip keeps it).
 
-        A condition on the terrain's default run and count and the kinematic CoM keeps the
-        key it had before they were campaign options, so older results files resume.
+        A condition on the terrain's default run, count and gap, the kinematic CoM and no
+        stance reference keeps the key it had before they were campaign options, so older
+        results files resume.
         """
         key = (
             f"terrain={self.terrain};height_m={float(self.height)!r};landing={self.landing};"
@@ -118,6 +122,10 @@ class Condition:
             key += f";stairs_count={int(self.count)}"
         if self.com_observer != "kinematic":
             key += f";com_observer={self.com_observer}"
+        if self.gap is not None:
+            key += f";gap_m={float(self.gap)!r}"
+        if self.stance_reference:
+            key += ";stance_reference=true"
         return key
 
     def fields(self) -> dict[str, object]:
@@ -131,6 +139,8 @@ class Condition:
             "run_m": None if self.run is None else float(self.run),
             "stairs_count": None if self.count is None else int(self.count),
             "com_observer": self.com_observer,
+            "gap_m": None if self.gap is None else float(self.gap),
+            "stance_reference": bool(self.stance_reference),
         }
 
     @classmethod
@@ -145,6 +155,8 @@ class Condition:
             run=None if row.get("run_m") is None else float(row["run_m"]),
             count=None if row.get("stairs_count") is None else int(row["stairs_count"]),
             com_observer=str(row.get("com_observer") or "kinematic"),
+            gap=None if row.get("gap_m") is None else float(row["gap_m"]),
+            stance_reference=bool(row.get("stance_reference", False)),
         )
 
 
@@ -197,11 +209,15 @@ class CampaignSpec:
     # The stabilizer's CoM sources (walking.COM_OBSERVERS); None: each feet's default
     # (biped.model.DEFAULT_COM_OBSERVERS: zmp on PCFS feet, kinematic on rigid ones).
     com_observers: tuple[str, ...] | None = None
+    gap: float | None = None  # level ground between a combination's parts [m]; None: 0.8
+    # LandingParams.stance_reference for the landings that plan (every one but off)
+    stance_reference: bool = False
 
     def __post_init__(self) -> None:
         from biped.terrain import (
             DEFAULT_RUNS,
             MAX_HEIGHT,
+            check_gap,
             check_run,
             check_stairs_count,
             check_terrain_name,
@@ -248,12 +264,27 @@ class CampaignSpec:
                     "stairs count", self.count, "left out: only stairs have one"
                 )
             set_(self, "count", check_stairs_count(self.count))
+        if self.gap is not None:
+            gap = check_gap(self.gap)
+            if not any(len(terrain_parts(name)) > 1 for name in self.terrains):
+                raise InvalidParameterError(
+                    "gap [m]", gap, "left out: only combined terrains (a+b) have one"
+                )
+            set_(self, "gap", gap)
+        if not isinstance(self.stance_reference, bool):
+            raise InvalidParameterError("stance_reference", self.stance_reference, "True or False")
+        if self.stance_reference and set(self.landings) == {"off"}:
+            raise InvalidParameterError(
+                "stance_reference", True, "False when every landing is off (off plans no landing)"
+            )
 
     def conditions(self) -> list[Condition]:
         """The grid, terrain outermost and the CoM observer innermost.
 
         ``run`` goes to the terrains that have one (:data:`biped.terrain.DEFAULT_RUNS`),
-        ``count`` to the stairs; without ``com_observers``, each feet's CoM source
+        ``count`` to the stairs, ``gap`` to the combinations, ``stance_reference`` to the
+        landings that plan (not ``off``, which stays the walk without landing control);
+        without ``com_observers``, each feet's CoM source
         (:func:`biped.model.default_com_observer`).
         """
         from biped.model import default_com_observer
@@ -266,6 +297,8 @@ class CampaignSpec:
                 run=self.run if set(terrain_parts(cell[0])) & set(DEFAULT_RUNS) else None,
                 count=self.count if "stairs" in terrain_parts(cell[0]) else None,
                 com_observer=observer,
+                gap=self.gap if len(terrain_parts(cell[0])) > 1 else None,
+                stance_reference=self.stance_reference and cell[2] != "off",
             )
             for cell in grid
             for observer in (
@@ -319,17 +352,20 @@ def run_episode(condition: Condition, seed: int, duration: float | None) -> Epis
     """The real episode: :func:`biped.episodes.run_course` on ``condition``, classified."""
     from biped.episodes import run_course
     from walking import DcmStabilizer
+    from walking.landing import LandingParams
 
+    landing = LandingParams(mode=condition.landing, stance_reference=condition.stance_reference)
     result = run_course(
         condition.terrain,
         condition.height,
         seed,
-        landing=condition.landing,
+        landing=landing,
         feet=condition.feet,
         noise=condition.noise,
         duration=duration,
         run=condition.run,
         count=condition.count,
+        gap=condition.gap,
         stabilizer=DcmStabilizer.with_com_observer(condition.com_observer),
     )
     return classify(result)
@@ -568,14 +604,26 @@ def summarize(
 def _sort_key(c: Condition) -> tuple:
     run = -1.0 if c.run is None else c.run
     count = -1 if c.count is None else c.count
-    return (c.terrain, run, count, c.height, c.landing, c.feet, c.noise, c.com_observer)
+    gap = -1.0 if c.gap is None else c.gap
+    return (
+        c.terrain,
+        run,
+        count,
+        gap,
+        c.height,
+        c.landing,
+        c.stance_reference,
+        c.feet,
+        c.noise,
+        c.com_observer,
+    )
 
 
 def _label(entry: Mapping[str, Any]) -> str:
-    """A summary entry's terrain, with its run, count and CoM observer where given.
+    """A summary entry's terrain, with its run, count, gap and CoM observer where given.
 
-    Old entries have no run or count, and their CoM observer is the kinematic one; the
-    observer is named only where it is not the feet's default.
+    Old entries have no run, count or gap, and their CoM observer is the kinematic one;
+    the observer is named only where it is not the feet's default.
     """
     from biped.model import DEFAULT_COM_OBSERVERS
 
@@ -584,10 +632,17 @@ def _label(entry: Mapping[str, Any]) -> str:
         label += f", run {entry['run_m']:g} m"
     if entry.get("stairs_count") is not None:
         label += f", {entry['stairs_count']} stairs"
+    if entry.get("gap_m") is not None:
+        label += f", gap {entry['gap_m']:g} m"
     observer = entry.get("com_observer") or "kinematic"
     if observer != DEFAULT_COM_OBSERVERS.get(entry.get("feet")):
         label += f", {observer} CoM observer"
     return label
+
+
+def _landing_label(entry: Mapping[str, Any]) -> str:
+    """A summary entry's landing, ``+ stance reference`` where it had the option."""
+    return entry["landing"] + (" + stance reference" if entry.get("stance_reference") else "")
 
 
 def _markdown_table(entries: Sequence[Mapping[str, Any]]) -> str:
@@ -607,7 +662,7 @@ def _markdown_table(entries: Sequence[Mapping[str, Any]]) -> str:
         impact = "–" if e["median_peak_impact_N"] is None else f"{e['median_peak_impact_N']:.1f}"
         causes = ", ".join(f"{k} {v}" for k, v in e["failure_causes"].items()) or "–"
         lines.append(
-            f"| {_label(e)} | {100 * e['height_m']:g} | {e['landing']} | {e['feet']} "
+            f"| {_label(e)} | {100 * e['height_m']:g} | {_landing_label(e)} | {e['feet']} "
             f"| {e['noise']:g} | {e['episodes']} | {e['successes']} | {rate} | {ci} "
             f"| {impact} | {causes} |"
         )
@@ -625,7 +680,7 @@ def _plot(entries: Sequence[Mapping[str, Any]], path: Path) -> Path:
         lines: dict[tuple, list[Mapping[str, Any]]] = {}
         for e in entries:
             if _label(e) == terrain and e["episodes"]:
-                lines.setdefault((e["landing"], e["feet"], e["noise"]), []).append(e)
+                lines.setdefault((_landing_label(e), e["feet"], e["noise"]), []).append(e)
         heights = sorted({100 * e["height_m"] for group in lines.values() for e in group})
         gap = min((b - a for a, b in itertools.pairwise(heights)), default=1.0)
         for i, ((landing, feet, noise), points) in enumerate(lines.items()):
@@ -966,6 +1021,15 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     p.add_argument("--count", type=int, help="how many stairs (default: 5)")
     p.add_argument(
+        "--gap", type=float, help="level ground between a combined terrain's parts (0.8) [m]"
+    )
+    p.add_argument(
+        "--stance-reference",
+        action="store_true",
+        help="plan the swing's end and the CoM height from the stance foot's command "
+        "(LandingParams.stance_reference), for every landing but off",
+    )
+    p.add_argument(
         "--com-observer",
         type=_name_list,
         help="the stabilizer's CoM, comma-separated: kinematic (leg odometry) or zmp (a LIPM "
@@ -994,6 +1058,8 @@ def cmd_stress(args: argparse.Namespace) -> int:
         duration=args.duration,
         run=args.run,
         count=args.count,
+        gap=args.gap,
+        stance_reference=args.stance_reference,
         com_observers=None if args.com_observer is None else tuple(args.com_observer),
     )
     check_output_dir("--out", args.out)

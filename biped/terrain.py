@@ -45,6 +45,7 @@ __all__ = [
     "Ramp",
     "SoftPatch",
     "Terrain",
+    "check_gap",
     "check_run",
     "check_stairs_count",
     "check_terrain_name",
@@ -209,6 +210,18 @@ def check_run(run: float) -> float:
     if not low <= check_finite("run [m]", run) <= high:
         raise InvalidParameterError("run [m]", run, f"in [{low:g}, {high:g}]")
     return float(run)
+
+
+def check_gap(gap: float) -> float:
+    """``gap`` as a float, if it is a combination's gap in :data:`GAP_RANGE` [m].
+
+    Raises:
+        InvalidParameterError: A gap that is not a finite number or out of the range.
+    """
+    low, high = GAP_RANGE
+    if isinstance(gap, bool) or not low <= check_finite("gap [m]", gap) <= high:
+        raise InvalidParameterError("gap [m]", gap, f"in [{low:g}, {high:g}]")
+    return float(gap)
 
 
 def check_stairs_count(count: int) -> int:
@@ -478,9 +491,7 @@ def make_terrain(
         gap = DEFAULT_GAP
     elif len(parts) == 1:
         raise InvalidParameterError("gap [m]", gap, "left out: only combinations have one")
-    low, high = GAP_RANGE
-    if isinstance(gap, bool) or not low <= check_finite("gap [m]", gap) <= high:
-        raise InvalidParameterError("gap [m]", gap, f"in [{low:g}, {high:g}]")
+    gap = check_gap(gap)
     if run is not None:
         if not set(parts) & set(DEFAULT_RUNS):
             raise InvalidParameterError(

@@ -245,7 +245,15 @@ def test_walk_combined_terrain_keys(capsys):
     out = json.loads(capsys.readouterr().out)
     assert out["terrain"] == "slope+stairs" and out["gap_m"] == 0.5
     assert out["slope_deg"] == 10.0 and out["stairs_count"] == 5 and out["run_m"] == 0.3
-    assert out["soft_stiffness_N_per_m"] is None
+    assert out["soft_stiffness_N_per_m"] is None and out["part_runs_m"] == [None, 0.3]
+    # Parts whose default runs differ: no one run_m, each part's in part_runs_m.
+    argv = ["walk", "--terrain", "stairs+soft", "--duration", "0.3", "--json"]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["run_m"] is None and out["part_runs_m"] == [0.3, 0.25]
+    assert main([*argv, "--run", "0.4"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["run_m"] == 0.4 and out["part_runs_m"] == [0.4, 0.4]
     assert main(["walk", "--terrain", "stairs", "--duration", "0.3", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["gap_m"] is None and out["stance_reference"] is False

@@ -8,6 +8,7 @@ import math
 import os
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -187,6 +188,52 @@ def test_combined_terrains_are_conditions():
     assert Condition.from_fields(json.loads(json.dumps(stairs.fields()))) == stairs
 
 
+def test_gap_and_stance_reference_keys_and_conditions():
+    """``gap`` goes to the combinations and ``stance_reference`` to the landings that plan
+    (``off`` stays the walk without landing control, on its old key); a condition without
+    them keeps its old key, and a row written before them reads as without them."""
+    spec = CampaignSpec(
+        heights=(0.04,),
+        terrains=("step-up+step-down", "random-steps"),
+        landings=("pi", "off"),
+        gap=0.5,
+        stance_reference=True,
+        com_observers=("kinematic",),
+    )
+    combo_pi, combo_off, field_pi, field_off = spec.conditions()
+    assert (combo_pi.gap, combo_off.gap, field_pi.gap, field_off.gap) == (0.5, 0.5, None, None)
+    assert [c.stance_reference for c in spec.conditions()] == [True, False, True, False]
+    plain = "height_m=0.04;landing={};feet=pcfs;noise=0.0"
+    assert combo_pi.key() == (
+        "terrain=step-up+step-down;" + plain.format("pi") + ";gap_m=0.5;stance_reference=true"
+    )
+    assert combo_off.key() == "terrain=step-up+step-down;" + plain.format("off") + ";gap_m=0.5"
+    assert field_pi.key() == "terrain=random-steps;" + plain.format("pi") + ";stance_reference=true"
+    assert field_off.key() == "terrain=random-steps;" + plain.format("off")
+    for c in spec.conditions():
+        assert Condition.from_fields(json.loads(json.dumps(c.fields()))) == c
+    legacy_row = {"terrain": "random-steps", "height_m": 0.04, "landing": "pi"}
+    legacy_row |= {"feet": "pcfs", "noise": 0.0}  # written before the options
+    legacy = Condition.from_fields(legacy_row)
+    assert (legacy.gap, legacy.stance_reference) == (None, False)
+
+
+@pytest.mark.parametrize(
+    "kwargs, fragment",
+    [
+        ({"gap": 0.5}, "gap [m]: 0.5 (must be left out: only combined terrains"),
+        ({"gap": -1.0, "terrains": ("step-up+stairs",)}, "gap [m]: -1.0 (must be in [0, 10])"),
+        ({"gap": float("nan"), "terrains": ("step-up+stairs",)}, "gap [m]: nan"),
+        ({"stance_reference": True, "landings": ("off",)}, "stance_reference: True"),
+        ({"stance_reference": 1}, "stance_reference: 1"),
+    ],
+)
+def test_gap_and_stance_reference_refused(kwargs, fragment):
+    with pytest.raises(InvalidParameterError) as info:
+        CampaignSpec(heights=(0.04,), **kwargs)
+    assert fragment in str(info.value)
+
+
 def test_com_observer_keys_and_conditions():
     """The kinematic CoM keeps the old key; the observer is a grid dimension, innermost."""
     spec = CampaignSpec(heights=(0.04,), com_observers=("kinematic", "zmp"))
@@ -210,10 +257,12 @@ def test_run_episode_passes_the_run_on(monkeypatch):
     import biped.episodes
     from biped.stress import run_episode
 
-    calls, observers = [], []
+    calls, observers, landings, gaps = [], [], [], []
 
     def fake_course(terrain, height, seed, **kwargs):
         calls.append((terrain, height, seed, kwargs["run"], kwargs["count"]))
+        landings.append((kwargs["landing"].mode, kwargs["landing"].stance_reference))
+        gaps.append(kwargs["gap"])
         observers.append(kwargs["stabilizer"].com_observer)
         raise RuntimeError("stop here")
 
@@ -226,6 +275,11 @@ def test_run_episode_passes_the_run_on(monkeypatch):
     with pytest.raises(RuntimeError, match="stop here"):
         run_episode(Condition("flat", 0.0, "pi", "pcfs", 0.0, com_observer="zmp"), 1, None)
     assert observers == [None, None, WALKING_OBSERVER_GAINS]
+    with pytest.raises(RuntimeError, match="stop here"):
+        condition = Condition("step-up+stairs", 0.03, "pid", "pcfs", 0.0, gap=0.4)
+        run_episode(replace(condition, stance_reference=True), 2, None)
+    assert gaps == [None, None, None, 0.4]
+    assert landings == [("pi", False)] * 3 + [("pid", True)]
 
 
 def test_cli_run_reaches_the_conditions_and_the_table(tmp_path, capsys):
@@ -246,6 +300,26 @@ def test_cli_run_reaches_the_conditions_and_the_table(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "| random-steps, run 0.35 m | 2 | pi |" in out
     assert "| random-steps, run 0.35 m, kinematic CoM observer | 2 | pi |" in out
+
+
+def test_cli_gap_and_stance_reference_reach_the_table(tmp_path, capsys):
+    argv = ["--heights", "0.02", "--episodes", "2", "--workers", "1", "--json"]
+    argv += ["--terrain", "step-up+step-down", "--gap", "0.5", "--stance-reference"]
+    argv += ["--landing", "pi,off", "--out", str(tmp_path)]
+    assert main_for_tests(argv, episode_fn=fake_episode) == 0
+    summary = json.loads(capsys.readouterr().out)
+    entries = [(e["gap_m"], e["landing"], e["stance_reference"]) for e in summary["conditions"]]
+    assert entries == [(0.5, "pi", True), (0.5, "off", False)]
+    table = (tmp_path / "summary.md").read_text()
+    assert "| step-up+step-down, gap 0.5 m | 2 | pi + stance reference | pcfs |" in table
+    assert "| step-up+step-down, gap 0.5 m | 2 | off | pcfs |" in table
+    rows = load_results(tmp_path / RESULTS_FILE)
+    assert sorted((r["landing"], r["stance_reference"], r["gap_m"]) for r in rows) == [
+        ("off", False, 0.5),
+        ("off", False, 0.5),
+        ("pi", True, 0.5),
+        ("pi", True, 0.5),
+    ]
 
 
 @pytest.mark.parametrize(
@@ -495,6 +569,9 @@ def test_cli_human_table(tmp_path, capsys, scheduler):
         (["--workers", "0"], "workers"),
         (["--workers", "2", "--scheduler", "tcp://x:1"], "--scheduler"),
         (["--duration", "-1"], "-1"),
+        (["--gap", "0.5"], "gap [m]: 0.5"),
+        (["--terrain", "step-up+stairs", "--gap", "11"], "gap [m]: 11.0"),
+        (["--landing", "off", "--stance-reference"], "stance_reference: True"),
     ],
 )
 def test_cli_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, fragment):
