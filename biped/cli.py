@@ -173,7 +173,10 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         gap=args.gap,
     )
     parts = terrain_parts(args.terrain)
-    landing = LandingParams(mode=args.landing, stance_reference=args.stance_reference)
+    rate = math.inf if args.touchdown_rate is None else args.touchdown_rate
+    landing = LandingParams(
+        mode=args.landing, stance_reference=args.stance_reference, touchdown_rate=rate
+    )
     if not args.duration > 0:
         raise BipedError(f"--duration must be > 0, got {args.duration}")
     log_path = check_output_file("--log", args.log, (".npz",))
@@ -219,6 +222,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         "seed": args.seed,
         "com_observer": observer,
         "stance_reference": args.stance_reference,
+        "touchdown_rate_m_per_s": None if math.isinf(rate) else rate,
         **result.metrics(),
         "versions": versions(),
     }
@@ -328,6 +332,13 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="plan the swing's end and the CoM height from the stance foot's command, not "
         "its felt height (LandingParams.stance_reference; off by default)",
+    )
+    p.add_argument(
+        "--touchdown-rate",
+        type=float,
+        metavar="RATE",
+        help="after touchdown the swing foot's planned height comes down at most this fast "
+        "(LandingParams.touchdown_rate; default: as planned) [m/s]",
     )
     p.add_argument("--feet", default="pcfs", help="pcfs (spring toes) or rigid")
     p.add_argument(

@@ -104,6 +104,7 @@ class Condition:
     gap: float | None = None  # level ground between a combination's parts [m]; None: default
     # LandingParams.stance_reference (only with a landing that plans: never with off)
     stance_reference: bool = False
+    touchdown_rate: float | None = None  # LandingParams.touchdown_rate [m/s]; None: inf
 
     def key(self) -> str:
         """A stable text key (floats by ``repr``, so a JSON round trip keeps it).
@@ -126,6 +127,8 @@ class Condition:
             key += f";gap_m={float(self.gap)!r}"
         if self.stance_reference:
             key += ";stance_reference=true"
+        if self.touchdown_rate is not None:
+            key += f";touchdown_rate_m_per_s={float(self.touchdown_rate)!r}"
         return key
 
     def fields(self) -> dict[str, object]:
@@ -141,6 +144,9 @@ class Condition:
             "com_observer": self.com_observer,
             "gap_m": None if self.gap is None else float(self.gap),
             "stance_reference": bool(self.stance_reference),
+            "touchdown_rate_m_per_s": (
+                None if self.touchdown_rate is None else float(self.touchdown_rate)
+            ),
         }
 
     @classmethod
@@ -157,6 +163,11 @@ class Condition:
             com_observer=str(row.get("com_observer") or "kinematic"),
             gap=None if row.get("gap_m") is None else float(row["gap_m"]),
             stance_reference=bool(row.get("stance_reference", False)),
+            touchdown_rate=(
+                None
+                if row.get("touchdown_rate_m_per_s") is None
+                else float(row["touchdown_rate_m_per_s"])
+            ),
         )
 
 
@@ -212,6 +223,8 @@ class CampaignSpec:
     gap: float | None = None  # level ground between a combination's parts [m]; None: 0.8
     # LandingParams.stance_reference for the landings that plan (every one but off)
     stance_reference: bool = False
+    # LandingParams.touchdown_rate for the landings that plan [m/s]; None: not limited
+    touchdown_rate: float | None = None
 
     def __post_init__(self) -> None:
         from biped.terrain import (
@@ -277,6 +290,15 @@ class CampaignSpec:
             raise InvalidParameterError(
                 "stance_reference", True, "False when every landing is off (off plans no landing)"
             )
+        if self.touchdown_rate is not None:
+            rate = self.touchdown_rate
+            if isinstance(rate, bool) or not isinstance(rate, int | float) or not rate > 0:
+                raise InvalidParameterError("touchdown_rate [m/s]", rate, "> 0")
+            if set(self.landings) == {"off"}:
+                raise InvalidParameterError(
+                    "touchdown_rate [m/s]", rate, "left out when every landing is off"
+                )
+            set_(self, "touchdown_rate", None if math.isinf(rate) else float(rate))
 
     def conditions(self) -> list[Condition]:
         """The grid, terrain outermost and the CoM observer innermost.
@@ -299,6 +321,7 @@ class CampaignSpec:
                 com_observer=observer,
                 gap=self.gap if len(terrain_parts(cell[0])) > 1 else None,
                 stance_reference=self.stance_reference and cell[2] != "off",
+                touchdown_rate=self.touchdown_rate if cell[2] != "off" else None,
             )
             for cell in grid
             for observer in (
@@ -354,7 +377,12 @@ def run_episode(condition: Condition, seed: int, duration: float | None) -> Epis
     from walking import DcmStabilizer
     from walking.landing import LandingParams
 
-    landing = LandingParams(mode=condition.landing, stance_reference=condition.stance_reference)
+    rate = math.inf if condition.touchdown_rate is None else condition.touchdown_rate
+    landing = LandingParams(
+        mode=condition.landing,
+        stance_reference=condition.stance_reference,
+        touchdown_rate=rate,
+    )
     result = run_course(
         condition.terrain,
         condition.height,
@@ -613,6 +641,7 @@ def _sort_key(c: Condition) -> tuple:
         c.height,
         c.landing,
         c.stance_reference,
+        -1.0 if c.touchdown_rate is None else c.touchdown_rate,
         c.feet,
         c.noise,
         c.com_observer,
@@ -641,8 +670,11 @@ def _label(entry: Mapping[str, Any]) -> str:
 
 
 def _landing_label(entry: Mapping[str, Any]) -> str:
-    """A summary entry's landing, ``+ stance reference`` where it had the option."""
-    return entry["landing"] + (" + stance reference" if entry.get("stance_reference") else "")
+    """A summary entry's landing, with the landing options it had (``+ stance reference``)."""
+    label = entry["landing"] + (" + stance reference" if entry.get("stance_reference") else "")
+    if entry.get("touchdown_rate_m_per_s") is not None:
+        label += f" + touchdown rate {entry['touchdown_rate_m_per_s']:g} m/s"
+    return label
 
 
 def _markdown_table(entries: Sequence[Mapping[str, Any]]) -> str:
@@ -1030,6 +1062,13 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
         "(LandingParams.stance_reference), for every landing but off",
     )
     p.add_argument(
+        "--touchdown-rate",
+        type=float,
+        metavar="RATE",
+        help="after touchdown the swing foot's planned height comes down at most this fast "
+        "(LandingParams.touchdown_rate), for every landing but off [m/s]",
+    )
+    p.add_argument(
         "--com-observer",
         type=_name_list,
         help="the stabilizer's CoM, comma-separated: kinematic (leg odometry) or zmp (a LIPM "
@@ -1060,6 +1099,7 @@ def cmd_stress(args: argparse.Namespace) -> int:
         count=args.count,
         gap=args.gap,
         stance_reference=args.stance_reference,
+        touchdown_rate=args.touchdown_rate,
         com_observers=None if args.com_observer is None else tuple(args.com_observer),
     )
     check_output_dir("--out", args.out)

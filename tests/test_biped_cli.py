@@ -261,6 +261,20 @@ def test_walk_combined_terrain_keys(capsys):
     assert json.loads(capsys.readouterr().out)["stance_reference"] is True
 
 
+def test_walk_touchdown_rate(capsys):
+    """``--touchdown-rate`` reaches the JSON (``touchdown_rate_m_per_s``, null without it);
+    a rate that is not > 0, or one with ``--landing off``, is one line naming it, exit 2."""
+    argv = ["walk", "--duration", "0.3", "--json"]
+    assert main(argv) == 0
+    assert json.loads(capsys.readouterr().out)["touchdown_rate_m_per_s"] is None
+    assert main([*argv, "--touchdown-rate", "0.1"]) == 0
+    assert json.loads(capsys.readouterr().out)["touchdown_rate_m_per_s"] == 0.1
+    for bad in (["--touchdown-rate", "0"], ["--touchdown-rate", "0.1", "--landing", "off"]):
+        assert main([*argv, *bad]) == 2
+        (line,) = capsys.readouterr().err.strip().splitlines()
+        assert "touchdown_rate [m/s]: " in line and "Traceback" not in line
+
+
 def test_walk_com_observer(capsys):
     """``--com-observer`` reaches the JSON, by default the feet's (zmp on PCFS feet,
     kinematic on rigid ones); a bad name is one line naming it, exit 2."""

@@ -218,9 +218,24 @@ def test_gap_and_stance_reference_keys_and_conditions():
     assert (legacy.gap, legacy.stance_reference) == (None, False)
 
 
+def test_touchdown_rate_keys_and_conditions():
+    """``touchdown_rate`` goes to the landings that plan, in the key and the fields; inf is
+    no limit (the old key); ``off`` keeps its key."""
+    spec = CampaignSpec(heights=(0.04,), landings=("pi", "off"), touchdown_rate=0.1)
+    pi, off = spec.conditions()
+    assert (pi.touchdown_rate, off.touchdown_rate) == (0.1, None)
+    assert ";touchdown_rate_m_per_s=0.1" in pi.key() and "touchdown" not in off.key()
+    assert Condition.from_fields(json.loads(json.dumps(pi.fields()))) == pi
+    (unlimited,) = CampaignSpec(heights=(0.04,), touchdown_rate=math.inf).conditions()
+    assert unlimited.touchdown_rate is None and "touchdown" not in unlimited.key()
+
+
 @pytest.mark.parametrize(
     "kwargs, fragment",
     [
+        ({"touchdown_rate": 0.0}, "touchdown_rate [m/s]: 0.0 (must be > 0)"),
+        ({"touchdown_rate": float("nan")}, "touchdown_rate [m/s]: nan"),
+        ({"touchdown_rate": 0.1, "landings": ("off",)}, "touchdown_rate [m/s]: 0.1"),
         ({"gap": 0.5}, "gap [m]: 0.5 (must be left out: only combined terrains"),
         ({"gap": -1.0, "terrains": ("step-up+stairs",)}, "gap [m]: -1.0 (must be in [0, 10])"),
         ({"gap": float("nan"), "terrains": ("step-up+stairs",)}, "gap [m]: nan"),
@@ -257,11 +272,12 @@ def test_run_episode_passes_the_run_on(monkeypatch):
     import biped.episodes
     from biped.stress import run_episode
 
-    calls, observers, landings, gaps = [], [], [], []
+    calls, observers, landings, gaps, rates = [], [], [], [], []
 
     def fake_course(terrain, height, seed, **kwargs):
         calls.append((terrain, height, seed, kwargs["run"], kwargs["count"]))
         landings.append((kwargs["landing"].mode, kwargs["landing"].stance_reference))
+        rates.append(kwargs["landing"].touchdown_rate)
         gaps.append(kwargs["gap"])
         observers.append(kwargs["stabilizer"].com_observer)
         raise RuntimeError("stop here")
@@ -280,6 +296,10 @@ def test_run_episode_passes_the_run_on(monkeypatch):
         run_episode(replace(condition, stance_reference=True), 2, None)
     assert gaps == [None, None, None, 0.4]
     assert landings == [("pi", False)] * 3 + [("pid", True)]
+    assert rates == [math.inf] * 4
+    with pytest.raises(RuntimeError, match="stop here"):
+        run_episode(Condition("flat", 0.0, "pi", "pcfs", 0.0, touchdown_rate=0.1), 1, None)
+    assert rates[-1] == 0.1
 
 
 def test_cli_run_reaches_the_conditions_and_the_table(tmp_path, capsys):
@@ -305,13 +325,16 @@ def test_cli_run_reaches_the_conditions_and_the_table(tmp_path, capsys):
 def test_cli_gap_and_stance_reference_reach_the_table(tmp_path, capsys):
     argv = ["--heights", "0.02", "--episodes", "2", "--workers", "1", "--json"]
     argv += ["--terrain", "step-up+step-down", "--gap", "0.5", "--stance-reference"]
-    argv += ["--landing", "pi,off", "--out", str(tmp_path)]
+    argv += ["--landing", "pi,off", "--touchdown-rate", "0.1", "--out", str(tmp_path)]
     assert main_for_tests(argv, episode_fn=fake_episode) == 0
     summary = json.loads(capsys.readouterr().out)
     entries = [(e["gap_m"], e["landing"], e["stance_reference"]) for e in summary["conditions"]]
     assert entries == [(0.5, "pi", True), (0.5, "off", False)]
     table = (tmp_path / "summary.md").read_text()
-    assert "| step-up+step-down, gap 0.5 m | 2 | pi + stance reference | pcfs |" in table
+    assert (
+        "| step-up+step-down, gap 0.5 m | 2 | pi + stance reference + touchdown rate 0.1 m/s "
+        "| pcfs |"
+    ) in table
     assert "| step-up+step-down, gap 0.5 m | 2 | off | pcfs |" in table
     rows = load_results(tmp_path / RESULTS_FILE)
     assert sorted((r["landing"], r["stance_reference"], r["gap_m"]) for r in rows) == [
@@ -572,6 +595,7 @@ def test_cli_human_table(tmp_path, capsys, scheduler):
         (["--gap", "0.5"], "gap [m]: 0.5"),
         (["--terrain", "step-up+stairs", "--gap", "11"], "gap [m]: 11.0"),
         (["--landing", "off", "--stance-reference"], "stance_reference: True"),
+        (["--touchdown-rate", "-1"], "touchdown_rate [m/s]: -1.0"),
     ],
 )
 def test_cli_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, fragment):

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -253,6 +256,40 @@ def test_landing_params_name_the_bad_value():
         LandingParams(stance_depth=0.1)
     with pytest.raises(InvalidParameterError, match="landing off"):
         LandingParams(mode="off", stance_reference=True)
+    for rate in (0.0, -0.1, float("nan"), True, "0.1"):
+        with pytest.raises(InvalidParameterError, match="touchdown_rate .m/s.: "):
+            LandingParams(touchdown_rate=rate)
+    with pytest.raises(InvalidParameterError, match="touchdown_rate .m/s.: 0.1 .must be inf"):
+        LandingParams(mode="off", touchdown_rate=0.1)
+    assert LandingParams(mode="off").touchdown_rate == math.inf
+
+
+def _press_on_a_spring(params: LandingParams, v: float, n: int) -> tuple[np.ndarray, float]:
+    """A landing whose reference descends at ``v`` [m/s] from 2 cm onto ground at z = 0
+    of stiffness 1e5 N/m (F = K max(0, -x2)), before its planned touchdown (F_r = 0):
+    the force of each period [N], and the touchdown time [s]."""
+    landing = FootLanding(params, 0.005, LandingRecord("left", 0.0, 1.0, 0.0))
+    x2, forces = 0.02, []
+    for k in range(n):
+        force = 1e5 * max(0.0, -x2)
+        x2 = landing.step(0.005 * k, force, 0.02 - v * 0.005 * k, False, 0.0, 330.0)
+        forces.append(force)
+    return np.array(forces), landing.record.touchdown_time
+
+
+def test_touchdown_rate_bounds_the_force_excess_of_an_early_touchdown():
+    """Against a reference still descending at v, x2 is at rest only where
+    K_I (F - F_r) = v (x2' = x2r' + K_P F' + K_I (F - F_r) = 0 at a steady F): the force
+    settles v / K_I above F_r, 500 N at 0.5 m/s; with touchdown_rate the reference comes
+    down at most that fast after touchdown, and the force settles rate / K_I above F_r
+    (100 N at 0.1 m/s). Before touchdown the rate changes nothing."""
+    v, p = 0.5, LandingParams()
+    free, t_free = _press_on_a_spring(p, v, 34)  # the integral reaches 7 cm at step 36
+    capped, t_capped = _press_on_a_spring(replace(p, touchdown_rate=0.1), v, 60)
+    assert t_free == t_capped == pytest.approx(0.05, abs=1e-9)
+    assert free[:10] == pytest.approx(capped[:10], abs=1e-9)
+    assert free[24:] == pytest.approx(v / p.ki, abs=15.0)
+    assert capped[30:] == pytest.approx(0.1 / p.ki, abs=5.0)
 
 
 def test_support_height_is_the_felt_ground_or_the_stance_command():

@@ -123,6 +123,12 @@ class LandingParams:
     # ... how far a landed foot's frozen command sits below its felt ground on flat ground,
     # with the default gains (measured: 3.3 to 4.1 mm over nine flat steps) [m]
     stance_depth: float = 0.0036
+    # After touchdown the planned height x2r comes down at most this fast. Against a
+    # reference still descending at v the integral holds the force v / K_I above F_r
+    # (a foot meeting an unknown step up in its descent: 0.5-0.7 m/s, 500-700 N); at
+    # this rate at most rate / K_I (0.1 m/s: 100 N). inf: as planned (the default;
+    # measured, not the default: the experiment log's fourteenth round) [m/s]
+    touchdown_rate: float = math.inf
 
     def __post_init__(self) -> None:
         if self.mode not in LANDING_MODES:
@@ -159,6 +165,13 @@ class LandingParams:
             "roll_weight",
         ):
             check_positive(name, getattr(self, name))
+        rate = self.touchdown_rate
+        if isinstance(rate, bool) or not isinstance(rate, numbers.Real) or not rate > 0:
+            raise InvalidParameterError("touchdown_rate [m/s]", rate, "> 0 (inf: not limited)")
+        if not self.enabled and rate != math.inf:
+            raise InvalidParameterError(
+                "touchdown_rate [m/s]", rate, "inf with landing off (it plans no landing)"
+            )
         if not isinstance(self.stance_reference, bool):
             raise InvalidParameterError("stance_reference", self.stance_reference, "True or False")
         if self.stance_reference and not self.enabled:
@@ -241,6 +254,7 @@ class FootLanding:
         self._within = 0.0
         self._supporting = 0.0
         self._error: float | None = None
+        self._x2_ref: float | None = None  # the reference of the last period [m]
         self.x2 = math.nan
 
     @property
@@ -299,11 +313,14 @@ class FootLanding:
                 self.record.planned_touchdown_time = t
             else:
                 self._since_td_plan += self.period
+        rec, p = self.record, self.params
+        if rec.touchdown_time is not None and self._x2_ref is not None:
+            x2_ref = max(x2_ref, self._x2_ref - p.touchdown_rate * self.period)
+        self._x2_ref = x2_ref
         f = float(self.filter.update(force))
         f_ref = self.force_reference(share, weight)
         x2 = float(self.controller.command(f, f_ref, x2_ref))
         self._error = f - f_ref
-        rec, p = self.record, self.params
         if rec.touchdown_time is None and f >= p.touch_force:
             rec.touchdown_time = t
         if rec.touchdown_time is not None:
