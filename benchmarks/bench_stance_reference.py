@@ -3,17 +3,19 @@ from the stance foot's command (``LandingParams.stance_reference``), seed by see
 
 Each seed of the field is walked twice with the ``pi`` landing, as ``biped stress`` walks
 it (``run_course``): with the default (the stance foot's felt height) and with the stance
-foot's command ``stance_depth`` above its ground. Prints, for each, the courses crossed,
-the seeds that fell, the median and the count within 5 mm of the worst felt toe, and the
-median peak impact.
+foot's command ``stance_depth`` above its ground, with ``--touchdown-rate`` also
+``LandingParams.touchdown_rate`` [m/s]. Prints, for each, the courses crossed, the seeds
+that fell, the median and the count within 5 mm of the worst felt toe, and the median
+peak impact.
 
     python benchmarks/bench_stance_reference.py [--height 0.04] [--episodes 20]
-        [--seed0 0] [--workers 2] [--json]
+        [--seed0 0] [--touchdown-rate 0.1] [--workers 2] [--json]
 """
 
 from __future__ import annotations
 
 import json
+import math
 import statistics
 import time
 
@@ -24,13 +26,13 @@ FELT_TOLERANCE = 0.005
 
 
 def episode(args: tuple) -> dict:
-    height, seed, stance_reference = args
+    height, seed, stance_reference, rate = args
     from biped.episodes import run_course
     from walking.landing import LandingParams
 
-    result = run_course(
-        "random-steps", height, seed, landing=LandingParams(stance_reference=stance_reference)
-    )
+    rate = rate if stance_reference else math.inf
+    landing = LandingParams(stance_reference=stance_reference, touchdown_rate=rate)
+    result = run_course("random-steps", height, seed, landing=landing)
     return {
         "seed": seed,
         "stance_reference": stance_reference,
@@ -57,13 +59,17 @@ def summarize(rows: list[dict]) -> dict:
 
 def main() -> None:
     parser = field_parser(__doc__)
+    parser.add_argument("--touchdown-rate", type=float, default=math.inf)
     args = parse_field_args(parser)
-    tasks = paired_tasks(args)
+    if not args.touchdown_rate > 0.0:
+        parser.error(f"--touchdown-rate must be > 0, got {args.touchdown_rate}")
+    tasks = [(*task, args.touchdown_rate) for task in paired_tasks(args)]
     start = time.perf_counter()
     rows = run_tasks(episode, tasks, args.workers)
     out = {
         "height_m": args.height,
         "seed0": args.seed0,
+        "touchdown_rate_m_per_s": None if math.isinf(args.touchdown_rate) else args.touchdown_rate,
         "felt": summarize([r for r in rows if not r["stance_reference"]]),
         "stance_reference": summarize([r for r in rows if r["stance_reference"]]),
         "wall_time_s": time.perf_counter() - start,
@@ -72,12 +78,15 @@ def main() -> None:
         print(json.dumps({**out, "episodes": rows}))
         return
     print(f"H = {args.height} m, seeds {args.seed0}..{args.seed0 + args.episodes - 1}:")
-    for key, label in (("felt", "felt ground"), ("stance_reference", "stance command")):
+    option = "stance command"
+    if not math.isinf(args.touchdown_rate):
+        option += f" + touchdown rate {args.touchdown_rate:g} m/s"
+    for key, label in (("felt", "felt ground"), ("stance_reference", option)):
         s = out[key]
         felt = s["median_worst_felt_error_m"]
         peak = s["median_peak_impact_N"]
         print(
-            f"  {label:15s} crossed {s['crossed']}/{s['episodes']} "
+            f"  {label:15s}: crossed {s['crossed']}/{s['episodes']} "
             f"(not: {s['not_crossed_seeds']}); worst felt toe median "
             f"{'-' if felt is None else f'{1e3 * felt:.1f} mm'}, {s['within_5mm']} within 5 mm; "
             f"median peak {'-' if peak is None else f'{peak:.0f} N'}"
