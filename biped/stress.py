@@ -109,9 +109,9 @@ class Condition:
     def key(self) -> str:
         """A stable text key (floats by ``repr``, so a JSON round trip keeps it).
 
-        A condition on the terrain's default run, count and gap, the kinematic CoM and no
-        stance reference keeps the key it had before they were campaign options, so older
-        results files resume.
+        A condition on the terrain's default run, count and gap, the kinematic CoM, no
+        stance reference and no touchdown rate keeps the key it had before they were
+        campaign options, so older results files resume.
         """
         key = (
             f"terrain={self.terrain};height_m={float(self.height)!r};landing={self.landing};"
@@ -284,16 +284,18 @@ class CampaignSpec:
                     "gap [m]", gap, "left out: only combined terrains (a+b) have one"
                 )
             set_(self, "gap", gap)
-        if not isinstance(self.stance_reference, bool):
-            raise InvalidParameterError("stance_reference", self.stance_reference, "True or False")
+        rate = math.inf if self.touchdown_rate is None else self.touchdown_rate
+        if self.stance_reference is not False or self.touchdown_rate is not None:
+            # The landing options' own checks (a bool, a rate > 0), on a landing that plans
+            # (only when given: walking imports placo).
+            from walking.landing import LandingParams
+
+            LandingParams(stance_reference=self.stance_reference, touchdown_rate=rate)
         if self.stance_reference and set(self.landings) == {"off"}:
             raise InvalidParameterError(
                 "stance_reference", True, "False when every landing is off (off plans no landing)"
             )
         if self.touchdown_rate is not None:
-            rate = self.touchdown_rate
-            if isinstance(rate, bool) or not isinstance(rate, int | float) or not rate > 0:
-                raise InvalidParameterError("touchdown_rate [m/s]", rate, "> 0")
             if set(self.landings) == {"off"}:
                 raise InvalidParameterError(
                     "touchdown_rate [m/s]", rate, "left out when every landing is off"
@@ -304,8 +306,9 @@ class CampaignSpec:
         """The grid, terrain outermost and the CoM observer innermost.
 
         ``run`` goes to the terrains that have one (:data:`biped.terrain.DEFAULT_RUNS`),
-        ``count`` to the stairs, ``gap`` to the combinations, ``stance_reference`` to the
-        landings that plan (not ``off``, which stays the walk without landing control);
+        ``count`` to the stairs, ``gap`` to the combinations, ``stance_reference`` and
+        ``touchdown_rate`` to the landings that plan (not ``off``, which stays the walk
+        without landing control);
         without ``com_observers``, each feet's CoM source
         (:func:`biped.model.default_com_observer`).
         """

@@ -233,7 +233,7 @@ def test_touchdown_rate_keys_and_conditions():
 @pytest.mark.parametrize(
     "kwargs, fragment",
     [
-        ({"touchdown_rate": 0.0}, "touchdown_rate [m/s]: 0.0 (must be > 0)"),
+        ({"touchdown_rate": 0.0}, "touchdown_rate [m/s]: 0.0 (must be > 0 (inf: not limited))"),
         ({"touchdown_rate": float("nan")}, "touchdown_rate [m/s]: nan"),
         ({"touchdown_rate": 0.1, "landings": ("off",)}, "touchdown_rate [m/s]: 0.1"),
         ({"gap": 0.5}, "gap [m]: 0.5 (must be left out: only combined terrains"),

@@ -302,7 +302,8 @@ class FootLanding:
         Args:
             t: Time [s].
             force: The foot's load from its springs [N].
-            x2_ref: Planned foot height [m].
+            x2_ref: Planned foot height [m]; after touchdown the controller follows it
+                down at most ``touchdown_rate`` (the trace records what it followed).
             past_touchdown: The plan's clock has reached the planned touchdown.
             share: The foot's planned share of the weight [-].
             weight: Robot weight [N].
