@@ -10,21 +10,26 @@ landing was harder than every landing on predicted ground (``harder``; the sorti
 
     python benchmarks/bench_unknown_steps.py [--terrain step-up,step-down]
         [--heights 0.04] [--landing pi,off] [--feet pcfs] [--positions 8] [--workers 2]
-        [--com-observer kinematic|zmp] [--json]
+        [--com-observer kinematic|zmp] [--stance-reference] [--touchdown-rate 0.1]
+        [--foot-rise-ratio 0] [--json]
 
 Each foot walks with its default CoM source (the spring-ZMP observer on PCFS feet, the
 leg kinematics on rigid ones; :data:`biped.model.DEFAULT_COM_OBSERVERS`) unless
-``--com-observer`` names one for all.
+``--com-observer`` names one for all. ``--stance-reference`` and ``--touchdown-rate``
+[m/s] go to every landing but ``off`` (``LandingParams``), ``--foot-rise-ratio`` to every
+walk (``GaitParams``, ``off``'s too).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import time
 
 from _pool import check_counts, run_tasks
 
+from walking import GaitParams
 from walking.observer import COM_OBSERVERS
 
 STRIDE = 0.2  # one stride of the default gait: two 0.1 m steps [m]
@@ -48,15 +53,30 @@ def harder_than_predicted(rows: list[dict]) -> list[float]:
 
 
 def episode(args: tuple) -> dict:
-    terrain, height, landing, feet, distance, observer = args
+    terrain, height, landing, feet, distance, observer, options = args
     from biped.episodes import run_course, split_landing_peaks
     from biped.model import default_com_observer
     from walking import DcmStabilizer
+    from walking.landing import LandingParams
 
     observer = default_com_observer(feet) if observer is None else observer
     stabilizer = DcmStabilizer.with_com_observer(observer)
+    stance_reference, rate, ratio = options
+    plans = landing != "off"
+    params = LandingParams(
+        mode=landing,
+        stance_reference=stance_reference and plans,
+        touchdown_rate=rate if plans else math.inf,
+    )
+    gait = GaitParams() if ratio is None else GaitParams(foot_rise_ratio=ratio)
     result = run_course(
-        terrain, height, landing=landing, feet=feet, distance=distance, stabilizer=stabilizer
+        terrain,
+        height,
+        landing=params,
+        feet=feet,
+        distance=distance,
+        stabilizer=stabilizer,
+        gait=gait,
     )
     unpredicted, predicted = split_landing_peaks(result.landing_log)
     return {
@@ -75,6 +95,9 @@ def episode(args: tuple) -> dict:
         # the hardest on predicted ground [N]; None where the walk had none.
         "unpredicted_peak_N": max(unpredicted) if unpredicted else None,
         "predicted_peak_N": max(predicted) if predicted else None,
+        "stance_reference": params.stance_reference,
+        "touchdown_rate_m_per_s": None if math.isinf(params.touchdown_rate) else rate,
+        "foot_rise_ratio": gait.foot_rise_ratio,
     }
 
 
@@ -91,9 +114,18 @@ def main() -> None:
         choices=tuple(COM_OBSERVERS),
         help="the stabilizer's CoM (default: zmp on pcfs feet, kinematic on rigid ones)",
     )
+    parser.add_argument("--stance-reference", action="store_true")
+    parser.add_argument("--touchdown-rate", type=float, default=math.inf, metavar="RATE")
+    parser.add_argument("--foot-rise-ratio", type=float, metavar="R")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     check_counts(parser, args, "positions", "workers")
+    if not args.touchdown_rate > 0.0:
+        parser.error(f"--touchdown-rate must be > 0, got {args.touchdown_rate}")
+    ratio = args.foot_rise_ratio
+    if ratio is not None and not 0.0 <= ratio < 1.0:
+        parser.error(f"--foot-rise-ratio must be in [0, 1), got {ratio}")
+    options = (args.stance_reference, args.touchdown_rate, ratio)
     try:
         heights = [float(h) for h in args.heights.split(",")]
     except ValueError:
@@ -101,7 +133,7 @@ def main() -> None:
     if any(not h > 0.0 for h in heights):
         parser.error(f"--heights must be > 0, got {args.heights!r}")
     tasks = [
-        (terrain, h, landing, feet, d, args.com_observer)
+        (terrain, h, landing, feet, d, args.com_observer, options)
         for terrain in args.terrain.split(",")
         for h in heights
         for landing in args.landing.split(",")
@@ -123,6 +155,7 @@ def main() -> None:
             if r["crossed"] and r["max_landing_height_error_m"] is not None
         ]
         harder = harder_than_predicted(group)
+        unknown = sorted(r["unpredicted_peak_N"] for r in group if r["unpredicted_peak_N"])
         summary.append(
             {
                 "terrain": terrain,
@@ -134,6 +167,8 @@ def main() -> None:
                 "positions": len(group),
                 "crossed_at_m": [r["distance_m"] for r in group if r["crossed"]],
                 "median_peak_impact_N": sorted(peaks)[len(peaks) // 2] if peaks else None,
+                # the unknown step's landing, over the positions (upper median) [N]
+                "median_unpredicted_peak_N": unknown[len(unknown) // 2] if unknown else None,
                 "max_felt_height_error_when_crossed_m": max(errors) if errors else None,
                 # Courses whose unknown-step landing was harder than every landing on
                 # predicted ground: the force control did not find the step softly.
@@ -146,6 +181,13 @@ def main() -> None:
         observers = sorted({s["com_observer"] for s in summary})
         observer = observers[0] if len(observers) == 1 else "by feet"
         out = {"com_observer": observer, "wall_time_s": wall, "conditions": summary}
+        out |= {
+            "stance_reference": args.stance_reference,
+            "touchdown_rate_m_per_s": None
+            if math.isinf(args.touchdown_rate)
+            else args.touchdown_rate,
+            "foot_rise_ratio": GaitParams().foot_rise_ratio if ratio is None else ratio,
+        }
         print(json.dumps({**out, "episodes": rows}))
         return
     print(

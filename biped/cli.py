@@ -157,7 +157,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         make_terrain,
         terrain_parts,
     )
-    from walking import DcmStabilizer, WalkCommand
+    from walking import DcmStabilizer, GaitParams, WalkCommand
     from walking.landing import LandingParams
 
     observer = default_com_observer(args.feet) if args.com_observer is None else args.com_observer
@@ -177,6 +177,11 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     landing = LandingParams(
         mode=args.landing, stance_reference=args.stance_reference, touchdown_rate=rate
     )
+    gait = (
+        GaitParams()
+        if args.foot_rise_ratio is None
+        else GaitParams(foot_rise_ratio=args.foot_rise_ratio)
+    )
     if not args.duration > 0:
         raise BipedError(f"--duration must be > 0, got {args.duration}")
     log_path = check_output_file("--log", args.log, (".npz",))
@@ -193,6 +198,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         args.duration,
         terrain=terrain,
         push=push,
+        gait=gait,
         stabilizer=stabilizer,
         frame_callback=video,
         progress=progress,
@@ -223,6 +229,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         "com_observer": observer,
         "stance_reference": args.stance_reference,
         "touchdown_rate_m_per_s": None if math.isinf(rate) else rate,
+        "foot_rise_ratio": gait.foot_rise_ratio,
         **result.metrics(),
         "versions": versions(),
     }
@@ -339,6 +346,13 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="RATE",
         help="after touchdown the swing foot's planned height comes down at most this fast "
         "(LandingParams.touchdown_rate; default: as planned) [m/s]",
+    )
+    p.add_argument(
+        "--foot-rise-ratio",
+        type=float,
+        metavar="R",
+        help="share of the swing the foot spends at its apex, in [0, 1) (GaitParams."
+        "foot_rise_ratio; default 0.2); 0: the descent takes the whole second half",
     )
     p.add_argument("--feet", default="pcfs", help="pcfs (spring toes) or rigid")
     p.add_argument(

@@ -105,13 +105,14 @@ class Condition:
     # LandingParams.stance_reference (only with a landing that plans: never with off)
     stance_reference: bool = False
     touchdown_rate: float | None = None  # LandingParams.touchdown_rate [m/s]; None: inf
+    foot_rise_ratio: float | None = None  # GaitParams.foot_rise_ratio [-]; None: its default
 
     def key(self) -> str:
         """A stable text key (floats by ``repr``, so a JSON round trip keeps it).
 
         A condition on the terrain's default run, count and gap, the kinematic CoM, no
-        stance reference and no touchdown rate keeps the key it had before they were
-        campaign options, so older results files resume.
+        stance reference, no touchdown rate and the default gait keeps the key it had
+        before they were campaign options, so older results files resume.
         """
         key = (
             f"terrain={self.terrain};height_m={float(self.height)!r};landing={self.landing};"
@@ -129,6 +130,8 @@ class Condition:
             key += ";stance_reference=true"
         if self.touchdown_rate is not None:
             key += f";touchdown_rate_m_per_s={float(self.touchdown_rate)!r}"
+        if self.foot_rise_ratio is not None:
+            key += f";foot_rise_ratio={float(self.foot_rise_ratio)!r}"
         return key
 
     def fields(self) -> dict[str, object]:
@@ -146,6 +149,9 @@ class Condition:
             "stance_reference": bool(self.stance_reference),
             "touchdown_rate_m_per_s": (
                 None if self.touchdown_rate is None else float(self.touchdown_rate)
+            ),
+            "foot_rise_ratio": (
+                None if self.foot_rise_ratio is None else float(self.foot_rise_ratio)
             ),
         }
 
@@ -167,6 +173,9 @@ class Condition:
                 None
                 if row.get("touchdown_rate_m_per_s") is None
                 else float(row["touchdown_rate_m_per_s"])
+            ),
+            foot_rise_ratio=(
+                None if row.get("foot_rise_ratio") is None else float(row["foot_rise_ratio"])
             ),
         )
 
@@ -225,6 +234,8 @@ class CampaignSpec:
     stance_reference: bool = False
     # LandingParams.touchdown_rate for the landings that plan [m/s]; None: not limited
     touchdown_rate: float | None = None
+    # GaitParams.foot_rise_ratio of every walk, off's too [-]; None: the gait's default
+    foot_rise_ratio: float | None = None
 
     def __post_init__(self) -> None:
         from biped.terrain import (
@@ -301,6 +312,12 @@ class CampaignSpec:
                     "touchdown_rate [m/s]", rate, "left out when every landing is off"
                 )
             set_(self, "touchdown_rate", None if math.isinf(rate) else float(rate))
+        if self.foot_rise_ratio is not None:
+            from walking import GaitParams  # its own check (only when given: placo)
+
+            ratio = GaitParams(foot_rise_ratio=self.foot_rise_ratio).foot_rise_ratio
+            # The default given keeps the default's key (older results files resume).
+            set_(self, "foot_rise_ratio", None if ratio == GaitParams().foot_rise_ratio else ratio)
 
     def conditions(self) -> list[Condition]:
         """The grid, terrain outermost and the CoM observer innermost.
@@ -308,7 +325,7 @@ class CampaignSpec:
         ``run`` goes to the terrains that have one (:data:`biped.terrain.DEFAULT_RUNS`),
         ``count`` to the stairs, ``gap`` to the combinations, ``stance_reference`` and
         ``touchdown_rate`` to the landings that plan (not ``off``, which stays the walk
-        without landing control);
+        without landing control), ``foot_rise_ratio`` to every walk;
         without ``com_observers``, each feet's CoM source
         (:func:`biped.model.default_com_observer`).
         """
@@ -325,6 +342,7 @@ class CampaignSpec:
                 gap=self.gap if len(terrain_parts(cell[0])) > 1 else None,
                 stance_reference=self.stance_reference and cell[2] != "off",
                 touchdown_rate=self.touchdown_rate if cell[2] != "off" else None,
+                foot_rise_ratio=self.foot_rise_ratio,
             )
             for cell in grid
             for observer in (
@@ -377,7 +395,7 @@ def classify(result: Any) -> EpisodeOutcome:
 def run_episode(condition: Condition, seed: int, duration: float | None) -> EpisodeOutcome:
     """The real episode: :func:`biped.episodes.run_course` on ``condition``, classified."""
     from biped.episodes import run_course
-    from walking import DcmStabilizer
+    from walking import DcmStabilizer, GaitParams
     from walking.landing import LandingParams
 
     rate = math.inf if condition.touchdown_rate is None else condition.touchdown_rate
@@ -397,6 +415,11 @@ def run_episode(condition: Condition, seed: int, duration: float | None) -> Epis
         run=condition.run,
         count=condition.count,
         gap=condition.gap,
+        gait=(
+            GaitParams()
+            if condition.foot_rise_ratio is None
+            else GaitParams(foot_rise_ratio=condition.foot_rise_ratio)
+        ),
         stabilizer=DcmStabilizer.with_com_observer(condition.com_observer),
     )
     return classify(result)
@@ -645,6 +668,7 @@ def _sort_key(c: Condition) -> tuple:
         c.landing,
         c.stance_reference,
         -1.0 if c.touchdown_rate is None else c.touchdown_rate,
+        -1.0 if c.foot_rise_ratio is None else c.foot_rise_ratio,
         c.feet,
         c.noise,
         c.com_observer,
@@ -652,10 +676,11 @@ def _sort_key(c: Condition) -> tuple:
 
 
 def _label(entry: Mapping[str, Any]) -> str:
-    """A summary entry's terrain, with its run, count, gap and CoM observer where given.
+    """A summary entry's terrain, with its run, count, gap, observer and rise ratio.
 
-    Old entries have no run, count or gap, and their CoM observer is the kinematic one;
-    the observer is named only where it is not the feet's default.
+    Each where given. Old entries have no run, count, gap or foot rise ratio, and their
+    CoM observer is the kinematic one; the observer is named only where it is not the
+    feet's default.
     """
     from biped.model import DEFAULT_COM_OBSERVERS
 
@@ -669,6 +694,8 @@ def _label(entry: Mapping[str, Any]) -> str:
     observer = entry.get("com_observer") or "kinematic"
     if observer != DEFAULT_COM_OBSERVERS.get(entry.get("feet")):
         label += f", {observer} CoM observer"
+    if entry.get("foot_rise_ratio") is not None:
+        label += f", foot rise ratio {entry['foot_rise_ratio']:g}"
     return label
 
 
@@ -1072,6 +1099,13 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
         "(LandingParams.touchdown_rate), for every landing but off [m/s]",
     )
     p.add_argument(
+        "--foot-rise-ratio",
+        type=float,
+        metavar="R",
+        help="share of the swing the foot spends at its apex, in [0, 1) (GaitParams."
+        "foot_rise_ratio; default 0.2), for every walk",
+    )
+    p.add_argument(
         "--com-observer",
         type=_name_list,
         help="the stabilizer's CoM, comma-separated: kinematic (leg odometry) or zmp (a LIPM "
@@ -1103,6 +1137,7 @@ def cmd_stress(args: argparse.Namespace) -> int:
         gap=args.gap,
         stance_reference=args.stance_reference,
         touchdown_rate=args.touchdown_rate,
+        foot_rise_ratio=args.foot_rise_ratio,
         com_observers=None if args.com_observer is None else tuple(args.com_observer),
     )
     check_output_dir("--out", args.out)

@@ -275,6 +275,19 @@ def test_walk_touchdown_rate(capsys):
         assert "touchdown_rate [m/s]: " in line and "Traceback" not in line
 
 
+def test_walk_foot_rise_ratio(capsys):
+    """``--foot-rise-ratio`` reaches the JSON (``foot_rise_ratio``, the gait's 0.2 without
+    it); one outside [0, 1) is one line naming it, exit 2."""
+    argv = ["walk", "--duration", "0.3", "--json"]
+    assert main(argv) == 0
+    assert json.loads(capsys.readouterr().out)["foot_rise_ratio"] == 0.2
+    assert main([*argv, "--foot-rise-ratio", "0"]) == 0
+    assert json.loads(capsys.readouterr().out)["foot_rise_ratio"] == 0.0
+    assert main([*argv, "--foot-rise-ratio", "1"]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert "foot_rise_ratio: 1.0 (must be in [0, 1))" in line and "Traceback" not in line
+
+
 def test_walk_com_observer(capsys):
     """``--com-observer`` reaches the JSON, by default the feet's (zmp on PCFS feet,
     kinematic on rigid ones); a bad name is one line naming it, exit 2."""

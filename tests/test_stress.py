@@ -230,9 +230,25 @@ def test_touchdown_rate_keys_and_conditions():
     assert unlimited.touchdown_rate is None and "touchdown" not in unlimited.key()
 
 
+def test_foot_rise_ratio_keys_and_conditions():
+    """``foot_rise_ratio`` goes to every walk, ``off``'s too (the same gait on both sides of
+    the comparison), in the key and the fields; without it the old key."""
+    spec = CampaignSpec(heights=(0.04,), landings=("pi", "off"), foot_rise_ratio=0)
+    pi, off = spec.conditions()
+    assert (pi.foot_rise_ratio, off.foot_rise_ratio) == (0.0, 0.0)
+    assert pi.key().endswith(";foot_rise_ratio=0.0") and off.key().endswith(";foot_rise_ratio=0.0")
+    assert Condition.from_fields(json.loads(json.dumps(off.fields()))) == off
+    (default,) = CampaignSpec(heights=(0.04,)).conditions()
+    assert default.foot_rise_ratio is None and "rise" not in default.key()
+    (given,) = CampaignSpec(heights=(0.04,), foot_rise_ratio=0.2).conditions()
+    assert given == default  # the default given keeps the default's key
+
+
 @pytest.mark.parametrize(
     "kwargs, fragment",
     [
+        ({"foot_rise_ratio": 1.0}, "foot_rise_ratio: 1.0 (must be in [0, 1))"),
+        ({"foot_rise_ratio": "0.1"}, "foot_rise_ratio: '0.1'"),
         ({"touchdown_rate": 0.0}, "touchdown_rate [m/s]: 0.0 (must be > 0 (inf: not limited))"),
         ({"touchdown_rate": float("nan")}, "touchdown_rate [m/s]: nan"),
         ({"touchdown_rate": 0.1, "landings": ("off",)}, "touchdown_rate [m/s]: 0.1"),
@@ -272,10 +288,11 @@ def test_run_episode_passes_the_run_on(monkeypatch):
     import biped.episodes
     from biped.stress import run_episode
 
-    calls, observers, landings, gaps, rates = [], [], [], [], []
+    calls, observers, landings, gaps, rates, ratios = [], [], [], [], [], []
 
     def fake_course(terrain, height, seed, **kwargs):
         calls.append((terrain, height, seed, kwargs["run"], kwargs["count"]))
+        ratios.append(kwargs["gait"].foot_rise_ratio)
         landings.append((kwargs["landing"].mode, kwargs["landing"].stance_reference))
         rates.append(kwargs["landing"].touchdown_rate)
         gaps.append(kwargs["gap"])
@@ -300,6 +317,9 @@ def test_run_episode_passes_the_run_on(monkeypatch):
     with pytest.raises(RuntimeError, match="stop here"):
         run_episode(Condition("flat", 0.0, "pi", "pcfs", 0.0, touchdown_rate=0.1), 1, None)
     assert rates[-1] == 0.1
+    with pytest.raises(RuntimeError, match="stop here"):
+        run_episode(Condition("flat", 0.0, "off", "pcfs", 0.0, foot_rise_ratio=0.0), 1, None)
+    assert ratios == [0.2] * 5 + [0.0]
 
 
 def test_cli_run_reaches_the_conditions_and_the_table(tmp_path, capsys):
@@ -320,6 +340,9 @@ def test_cli_run_reaches_the_conditions_and_the_table(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "| random-steps, run 0.35 m | 2 | pi |" in out
     assert "| random-steps, run 0.35 m, kinematic CoM observer | 2 | pi |" in out
+    ratio = ["--foot-rise-ratio", "0", "--out", str(tmp_path / "ratio")]
+    assert main_for_tests([*argv, *ratio], episode_fn=fake_episode) == 0
+    assert "| random-steps, run 0.35 m, foot rise ratio 0 | 2 | pi |" in capsys.readouterr().out
 
 
 def test_cli_gap_and_stance_reference_reach_the_table(tmp_path, capsys):
@@ -596,6 +619,7 @@ def test_cli_human_table(tmp_path, capsys, scheduler):
         (["--terrain", "step-up+stairs", "--gap", "11"], "gap [m]: 11.0"),
         (["--landing", "off", "--stance-reference"], "stance_reference: True"),
         (["--touchdown-rate", "-1"], "touchdown_rate [m/s]: -1.0"),
+        (["--foot-rise-ratio", "-0.5"], "foot_rise_ratio: -0.5"),
     ],
 )
 def test_cli_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, fragment):
@@ -739,6 +763,39 @@ def test_unknown_steps_counts_harder_unknown_landings(benchmarks_on_path):
         row(1.05, 700.0, None),
     ]
     assert bench.harder_than_predicted(rows) == [1.0]
+
+
+def test_unknown_steps_options_reach_the_walks(benchmarks_on_path, monkeypatch):
+    """benchmarks/bench_unknown_steps.py: the landing options go to every landing but off
+    (off stays the walk without landing control), the rise ratio to every walk."""
+    import bench_unknown_steps as bench
+
+    import biped.episodes
+
+    seen = []
+
+    def fake_course(terrain, height, **kwargs):
+        seen.append((kwargs["landing"], kwargs["gait"].foot_rise_ratio, kwargs["distance"]))
+        raise RuntimeError("stop here")
+
+    monkeypatch.setattr(biped.episodes, "run_course", fake_course)
+    for landing in ("pi", "off"):
+        with pytest.raises(RuntimeError, match="stop here"):
+            bench.episode(("step-up", 0.04, landing, "pcfs", 1.1, None, (True, 0.1, 0.0)))
+    (pi, pi_ratio, d), (off, off_ratio, _) = seen
+    assert (pi.mode, pi.stance_reference, pi.touchdown_rate, pi_ratio, d) == (
+        "pi",
+        True,
+        0.1,
+        0.0,
+        1.1,
+    )
+    assert (off.mode, off.stance_reference, off.touchdown_rate, off_ratio) == (
+        "off",
+        False,
+        math.inf,
+        0.0,
+    )
 
 
 def test_edge_hazard_bookkeeping(benchmarks_on_path):

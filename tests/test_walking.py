@@ -149,6 +149,33 @@ def test_planar_keeps_x_y_yaw():
     np.testing.assert_allclose(P[:3, 3], [1.0, 2.0, 0.0])
 
 
+@pytest.mark.parametrize("ratio", [0.2, 0.0])
+def test_foot_rise_ratio_shapes_the_swing_height(ratio):
+    """placo's swing height is a cubic with zero end speeds up to the apex H over the first
+    (1 - r) / 2 of the swing and back down over the last (1 - r) / 2, the apex held in
+    between (placo's SwingFootCubic knots): z = H (3 u^2 - 2 u^3), u the fraction of the
+    rise or descent done. With r = 0 the descent takes the whole second half."""
+    gait = GaitParams(foot_rise_ratio=ratio)
+    planner = WalkPlanner(load_placo_robot(), gait)
+    left, right = np.eye(4), np.eye(4)
+    left[1, 3], right[1, 3] = 0.1185, -0.1185
+    planner.start(WalkCommand(0.2), left, right)
+    traj = planner.trajectory
+    t0, t1 = float(traj.get_part_t_start(1.3)), float(traj.get_part_t_end(1.3))
+    assert str(traj.support_side(1.3)) == "left" and t1 - t0 == pytest.approx(0.4)
+    for f in np.linspace(0.0, 1.0, 21)[:-1]:
+        u = min(1.0, min(f, 1.0 - f) / ((1.0 - ratio) / 2.0))
+        expected = gait.foot_height * (3 * u**2 - 2 * u**3)
+        z = planner.targets(t0 + f * (t1 - t0)).T_world_right[2, 3]
+        assert z == pytest.approx(expected, abs=1e-9), f
+
+
+@pytest.mark.parametrize("ratio", [1.0, -0.1, float("nan"), True])
+def test_foot_rise_ratio_refused_outside_0_1(ratio):
+    with pytest.raises(InvalidParameterError, match=r"foot_rise_ratio: .* \(must be in \[0, 1\)\)"):
+        GaitParams(foot_rise_ratio=ratio)
+
+
 def test_step_adjustment_moves_the_next_footsteps():
     """A DCM error beyond the threshold replans with the footsteps shifted towards it."""
     planner = WalkPlanner(load_placo_robot(), GaitParams())

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 
 import placo
@@ -22,7 +23,11 @@ class GaitParams:
     planned_timesteps: int = 48  # preview horizon of the ZMP planner, samples [-]
     com_height: float = 0.66  # walking CoM height [m]
     foot_height: float = 0.08  # swing apex [m] (over unknown rises: README, unknown terrain)
-    foot_rise_ratio: float = 0.2  # share of the swing spent lifting / lowering [-]
+    # Share of the swing spent at the apex (placo's walk_foot_rise_ratio): the foot rises
+    # over the first (1 - r) / 2 of the swing and comes down over the last (1 - r) / 2.
+    # 0: the apex at mid-swing, where the landing starts, and the descent the whole second
+    # half, 20 % slower near the ground (the experiment log's fifteenth round) [-]
+    foot_rise_ratio: float = 0.2
     feet_spacing: float = 0.237  # lateral distance between the feet [m] (G1 stance)
     foot_length: float = 0.17  # support polygon length [m] (G1 sole contacts)
     foot_width: float = 0.09  # support polygon width [m]
@@ -50,6 +55,9 @@ class GaitParams:
             "max_dtheta",
         ):
             check_positive(name, getattr(self, name))
+        ratio = self.foot_rise_ratio
+        if isinstance(ratio, bool) or not isinstance(ratio, numbers.Real) or not 0.0 <= ratio < 1.0:
+            raise InvalidParameterError("foot_rise_ratio", ratio, "in [0, 1)")
         for name in ("single_support_timesteps", "planned_timesteps", "steps_ahead"):
             value = getattr(self, name)
             if int(value) != value or value < 1:
