@@ -114,9 +114,24 @@ def main() -> None:
         choices=tuple(COM_OBSERVERS),
         help="the stabilizer's CoM (default: zmp on pcfs feet, kinematic on rigid ones)",
     )
-    parser.add_argument("--stance-reference", action="store_true")
-    parser.add_argument("--touchdown-rate", type=float, default=math.inf, metavar="RATE")
-    parser.add_argument("--foot-rise-ratio", type=float, metavar="R")
+    parser.add_argument(
+        "--stance-reference",
+        action="store_true",
+        help="LandingParams.stance_reference, for every landing but off",
+    )
+    parser.add_argument(
+        "--touchdown-rate",
+        type=float,
+        default=math.inf,
+        metavar="RATE",
+        help="LandingParams.touchdown_rate, for every landing but off [m/s]",
+    )
+    parser.add_argument(
+        "--foot-rise-ratio",
+        type=float,
+        metavar="R",
+        help="GaitParams.foot_rise_ratio, for every walk (default 0.2)",
+    )
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     check_counts(parser, args, "positions", "workers")
@@ -125,6 +140,9 @@ def main() -> None:
     ratio = args.foot_rise_ratio
     if ratio is not None and not 0.0 <= ratio < 1.0:
         parser.error(f"--foot-rise-ratio must be in [0, 1), got {ratio}")
+    landings = args.landing.split(",")
+    if set(landings) == {"off"} and (args.stance_reference or not math.isinf(args.touchdown_rate)):
+        parser.error("--stance-reference and --touchdown-rate need a landing other than off")
     options = (args.stance_reference, args.touchdown_rate, ratio)
     try:
         heights = [float(h) for h in args.heights.split(",")]
@@ -136,7 +154,7 @@ def main() -> None:
         (terrain, h, landing, feet, d, args.com_observer, options)
         for terrain in args.terrain.split(",")
         for h in heights
-        for landing in args.landing.split(",")
+        for landing in landings
         for feet in args.feet.split(",")
         for d in distances(args.positions)
     ]
@@ -190,17 +208,26 @@ def main() -> None:
         }
         print(json.dumps({**out, "episodes": rows}))
         return
+    rate = (
+        "" if math.isinf(args.touchdown_rate) else f", touchdown rate {args.touchdown_rate:g} m/s"
+    )
+    print(
+        f"landing options: stance reference {'on' if args.stance_reference else 'off'}{rate}; "
+        f"foot rise ratio {GaitParams().foot_rise_ratio if ratio is None else ratio:g}"
+    )
     print(
         f"{'terrain':10s} {'h [m]':>6s} {'landing':8s} {'feet':5s} crossed  peak [N]  "
-        "felt err  harder"
+        "unknown [N]  felt err  harder"
     )
     for s in summary:
         peak = s["median_peak_impact_N"]
+        unknown = s["median_unpredicted_peak_N"]
         err = s["max_felt_height_error_when_crossed_m"]
         print(
             f"{s['terrain']:10s} {s['height_m']:6.3f} {s['landing']:8s} {s['feet']:5s} "
             f"{s['crossed']}/{s['positions']}      "
             f"{'-' if peak is None else f'{peak:7.0f}'}  "
+            f"{'-' if unknown is None else f'{unknown:11.0f}'}  "
             f"{'-' if err is None else f'{1e3 * err:.1f} mm':>8s}  "
             f"{s['harder_than_predicted']}/{s['positions']}"
         )

@@ -313,9 +313,11 @@ class CampaignSpec:
                 )
             set_(self, "touchdown_rate", None if math.isinf(rate) else float(rate))
         if self.foot_rise_ratio is not None:
-            from walking import GaitParams  # its own check (only when given: placo)
+            # GaitParams' own check; imported only when the option is given (walking
+            # imports placo, which a default campaign's spec does without).
+            from walking import GaitParams
 
-            ratio = GaitParams(foot_rise_ratio=self.foot_rise_ratio).foot_rise_ratio
+            ratio = float(GaitParams(foot_rise_ratio=self.foot_rise_ratio).foot_rise_ratio)
             # The default given keeps the default's key (older results files resume).
             set_(self, "foot_rise_ratio", None if ratio == GaitParams().foot_rise_ratio else ratio)
 

@@ -288,6 +288,23 @@ def test_walk_foot_rise_ratio(capsys):
     assert "foot_rise_ratio: 1.0 (must be in [0, 1))" in line and "Traceback" not in line
 
 
+def test_walk_foot_rise_ratio_reaches_the_walk(monkeypatch):
+    """The gait that ``run_walk`` is given carries the ratio (not only the JSON's echo)."""
+    import biped.episodes
+
+    seen = []
+
+    def fake_walk(*args, **kwargs):
+        seen.append(kwargs["gait"].foot_rise_ratio)
+        raise RuntimeError("stop here")
+
+    monkeypatch.setattr(biped.episodes, "run_walk", fake_walk)
+    for argv in (["--foot-rise-ratio", "0"], []):
+        with pytest.raises(RuntimeError, match="stop here"):
+            main(["walk", "--duration", "0.3", *argv])
+    assert seen == [0.0, 0.2]
+
+
 def test_walk_com_observer(capsys):
     """``--com-observer`` reaches the JSON, by default the feet's (zmp on PCFS feet,
     kinematic on rigid ones); a bad name is one line naming it, exit 2."""

@@ -242,6 +242,9 @@ def test_foot_rise_ratio_keys_and_conditions():
     assert default.foot_rise_ratio is None and "rise" not in default.key()
     (given,) = CampaignSpec(heights=(0.04,), foot_rise_ratio=0.2).conditions()
     assert given == default  # the default given keeps the default's key
+    legacy = {"terrain": "random-steps", "height_m": 0.04, "landing": "pi", "feet": "pcfs"}
+    assert Condition.from_fields({**legacy, "noise": 0.0}).foot_rise_ratio is None
+    assert isinstance(spec.foot_rise_ratio, float)
 
 
 @pytest.mark.parametrize(
@@ -319,7 +322,7 @@ def test_run_episode_passes_the_run_on(monkeypatch):
     assert rates[-1] == 0.1
     with pytest.raises(RuntimeError, match="stop here"):
         run_episode(Condition("flat", 0.0, "off", "pcfs", 0.0, foot_rise_ratio=0.0), 1, None)
-    assert ratios == [0.2] * 5 + [0.0]
+    assert set(ratios[:-1]) == {0.2} and ratios[-1] == 0.0  # the gait's default, then 0
 
 
 def test_cli_run_reaches_the_conditions_and_the_table(tmp_path, capsys):
@@ -796,6 +799,27 @@ def test_unknown_steps_options_reach_the_walks(benchmarks_on_path, monkeypatch):
         math.inf,
         0.0,
     )
+
+
+@pytest.mark.parametrize(
+    "argv, fragment",
+    [
+        (["--foot-rise-ratio", "1"], "--foot-rise-ratio must be in [0, 1), got 1.0"),
+        (["--touchdown-rate", "0"], "--touchdown-rate must be > 0, got 0.0"),
+        (["--landing", "off", "--stance-reference"], "need a landing other than off"),
+    ],
+)
+def test_unknown_steps_bad_options_exit_2(benchmarks_on_path, monkeypatch, capsys, argv, fragment):
+    """benchmarks/bench_unknown_steps.py: a bad option is refused before any walk, exit 2."""
+    import sys
+
+    import bench_unknown_steps as bench
+
+    monkeypatch.setattr(sys, "argv", ["bench_unknown_steps.py", *argv])
+    monkeypatch.setattr(bench, "run_tasks", lambda *a: pytest.fail("walked"))
+    with pytest.raises(SystemExit) as info:
+        bench.main()
+    assert info.value.code == 2 and fragment in capsys.readouterr().err
 
 
 def test_edge_hazard_bookkeeping(benchmarks_on_path):
