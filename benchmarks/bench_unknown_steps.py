@@ -68,7 +68,7 @@ def episode(args: tuple) -> dict:
         stance_reference=stance_reference and plans,
         touchdown_rate=rate if plans else math.inf,
     )
-    gait = GaitParams() if ratio is None else GaitParams(foot_rise_ratio=ratio)
+    gait = GaitParams(foot_rise_ratio=ratio)
     result = run_course(
         terrain,
         height,
@@ -129,8 +129,9 @@ def main() -> None:
     parser.add_argument(
         "--foot-rise-ratio",
         type=float,
+        default=GaitParams().foot_rise_ratio,
         metavar="R",
-        help="GaitParams.foot_rise_ratio, for every walk (default 0.2)",
+        help="GaitParams.foot_rise_ratio, for every walk (default %(default)s)",
     )
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
@@ -138,7 +139,7 @@ def main() -> None:
     if not args.touchdown_rate > 0.0:
         parser.error(f"--touchdown-rate must be > 0, got {args.touchdown_rate}")
     ratio = args.foot_rise_ratio
-    if ratio is not None and not 0.0 <= ratio < 1.0:
+    if not 0.0 <= ratio < 1.0:
         parser.error(f"--foot-rise-ratio must be in [0, 1), got {ratio}")
     landings = args.landing.split(",")
     if set(landings) == {"off"} and (args.stance_reference or not math.isinf(args.touchdown_rate)):
@@ -204,7 +205,7 @@ def main() -> None:
             "touchdown_rate_m_per_s": None
             if math.isinf(args.touchdown_rate)
             else args.touchdown_rate,
-            "foot_rise_ratio": GaitParams().foot_rise_ratio if ratio is None else ratio,
+            "foot_rise_ratio": ratio,
         }
         print(json.dumps({**out, "episodes": rows}))
         return
@@ -213,7 +214,7 @@ def main() -> None:
     )
     print(
         f"landing options: stance reference {'on' if args.stance_reference else 'off'}{rate}; "
-        f"foot rise ratio {GaitParams().foot_rise_ratio if ratio is None else ratio:g}"
+        f"foot rise ratio {ratio:g}"
     )
     print(
         f"{'terrain':10s} {'h [m]':>6s} {'landing':8s} {'feet':5s} crossed  peak [N]  "
