@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -21,6 +22,48 @@ def field_parser(doc: str) -> argparse.ArgumentParser:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--json", action="store_true")
     return parser
+
+
+def add_landing_options(parser: argparse.ArgumentParser) -> None:
+    """Add ``--stance-reference``, ``--touchdown-rate`` [m/s] and ``--foot-rise-ratio``:
+    the landing options of ``biped stress`` (``LandingParams``, ``GaitParams``)."""
+    from walking import GaitParams
+
+    parser.add_argument(
+        "--stance-reference",
+        action="store_true",
+        help="LandingParams.stance_reference, for every landing but off",
+    )
+    parser.add_argument(
+        "--touchdown-rate",
+        type=float,
+        default=math.inf,
+        metavar="RATE",
+        help="LandingParams.touchdown_rate, for every landing but off [m/s]",
+    )
+    parser.add_argument(
+        "--foot-rise-ratio",
+        type=float,
+        default=GaitParams().foot_rise_ratio,
+        metavar="R",
+        help="GaitParams.foot_rise_ratio, for every walk (default %(default)s)",
+    )
+
+
+def check_landing_options(
+    parser: argparse.ArgumentParser, args: argparse.Namespace, landings: Sequence[str]
+) -> tuple[bool, float, float]:
+    """``(stance_reference, touchdown_rate, foot_rise_ratio)`` of :func:`add_landing_options`;
+    exit with code 2 (``parser.error``) on a rate that is not > 0, a ratio outside [0, 1),
+    or a landing option with ``off`` the only landing of ``landings``."""
+    if not args.touchdown_rate > 0.0:
+        parser.error(f"--touchdown-rate must be > 0, got {args.touchdown_rate}")
+    ratio = args.foot_rise_ratio
+    if not 0.0 <= ratio < 1.0:
+        parser.error(f"--foot-rise-ratio must be in [0, 1), got {ratio}")
+    if set(landings) == {"off"} and (args.stance_reference or not math.isinf(args.touchdown_rate)):
+        parser.error("--stance-reference and --touchdown-rate need a landing other than off")
+    return args.stance_reference, args.touchdown_rate, ratio
 
 
 def check_counts(parser: argparse.ArgumentParser, args: argparse.Namespace, *names: str) -> None:

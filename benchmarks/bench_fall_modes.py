@@ -17,7 +17,12 @@ how many with a wait for a late landing in progress, how many on a foot bearing 
 side or one end of its toes only).
 
     python benchmarks/bench_fall_modes.py [--terrain random-steps] [--height 0.04]
-        [--episodes 20] [--seed0 0] [--landing pi] [--tilt-deg 8] [--workers 2] [--json]
+        [--episodes 20] [--seed0 0] [--landing pi] [--tilt-deg 8] [--workers 2]
+        [--stance-reference] [--touchdown-rate 0.1] [--foot-rise-ratio 0] [--json]
+
+``--stance-reference`` and ``--touchdown-rate`` [m/s] go to the landing
+(``LandingParams``; not with ``--landing off``), ``--foot-rise-ratio`` to the gait
+(``GaitParams``), as in ``biped stress``.
 """
 
 from __future__ import annotations
@@ -27,7 +32,13 @@ import math
 import time
 
 import numpy as np
-from _pool import check_counts, field_parser, run_tasks
+from _pool import (
+    add_landing_options,
+    check_landing_options,
+    field_parser,
+    parse_field_args,
+    run_tasks,
+)
 
 #: Toe patterns (``TOES`` order fl, fr, rl, rr) of a foot bearing on one side or one end.
 EDGE_PATTERNS = {"x.x.", ".x.x", "xx..", "..xx", "x...", ".x..", "..x.", "...x"}
@@ -46,9 +57,14 @@ def pattern(heights) -> str:
 
 
 def episode(args: tuple) -> dict:
-    terrain_name, height, seed, landing, tilt_deg, duration = args
+    terrain_name, height, seed, landing, tilt_deg, duration, options = args
     from biped.episodes import run_walk
     from biped.terrain import make_terrain
+    from walking import GaitParams
+    from walking.landing import LandingParams
+
+    stance_reference, rate, ratio = options
+    params = LandingParams(mode=landing, stance_reference=stance_reference, touchdown_rate=rate)
 
     first: dict = {}  # the last excursion beyond tilt_deg so far (the one that fell)
     above = [False]
@@ -73,7 +89,12 @@ def episode(args: tuple) -> dict:
 
     terrain = make_terrain(terrain_name, height=height, seed=seed)
     result = run_walk(
-        terrain=terrain, duration=duration, landing=landing, seed=seed, frame_callback=watch
+        terrain=terrain,
+        duration=duration,
+        landing=params,
+        gait=GaitParams(foot_rise_ratio=ratio),
+        seed=seed,
+        frame_callback=watch,
     )
     row = {
         "seed": seed,
@@ -111,12 +132,13 @@ def main() -> None:
     parser.add_argument("--landing", default="pi")
     parser.add_argument("--tilt-deg", type=float, default=8.0)
     parser.add_argument("--duration", type=float, default=60.0)
-    args = parser.parse_args()
-    check_counts(parser, args, "episodes", "workers")
+    add_landing_options(parser)
+    args = parse_field_args(parser)
+    options = check_landing_options(parser, args, [args.landing])
     if not args.tilt_deg > 0.0 or not args.duration > 0.0:
         parser.error(f"--tilt-deg and --duration must be > 0, got {args.tilt_deg}, {args.duration}")
     tasks = [
-        (args.terrain, args.height, seed, args.landing, args.tilt_deg, args.duration)
+        (args.terrain, args.height, seed, args.landing, args.tilt_deg, args.duration, options)
         for seed in range(args.seed0, args.seed0 + args.episodes)
     ]
     start = time.perf_counter()
@@ -127,6 +149,9 @@ def main() -> None:
         "terrain": args.terrain,
         "height_m": args.height,
         "landing": args.landing,
+        "stance_reference": options[0],
+        "touchdown_rate_m_per_s": None if math.isinf(options[1]) else options[1],
+        "foot_rise_ratio": options[2],
         "episodes": len(rows),
         "crossed": sum(r["crossed"] for r in rows),
         "falls": len(falls),
@@ -144,6 +169,11 @@ def main() -> None:
     if args.json:
         print(json.dumps({"summary": summary, "episodes": rows}))
         return
+    rate = "" if math.isinf(options[1]) else f", touchdown rate {options[1]:g} m/s"
+    print(
+        f"landing {args.landing}: stance reference {'on' if options[0] else 'off'}{rate}; "
+        f"foot rise ratio {options[2]:g}"
+    )
     print(
         "seed  tilt t [s]  direction  roll/pitch [deg]  toes L / R   landing  waited [s]"
         "  felt err [mm]"

@@ -27,7 +27,7 @@ import json
 import math
 import time
 
-from _pool import check_counts, run_tasks
+from _pool import add_landing_options, check_counts, check_landing_options, run_tasks
 
 from walking import GaitParams
 from walking.observer import COM_OBSERVERS
@@ -114,37 +114,13 @@ def main() -> None:
         choices=tuple(COM_OBSERVERS),
         help="the stabilizer's CoM (default: zmp on pcfs feet, kinematic on rigid ones)",
     )
-    parser.add_argument(
-        "--stance-reference",
-        action="store_true",
-        help="LandingParams.stance_reference, for every landing but off",
-    )
-    parser.add_argument(
-        "--touchdown-rate",
-        type=float,
-        default=math.inf,
-        metavar="RATE",
-        help="LandingParams.touchdown_rate, for every landing but off [m/s]",
-    )
-    parser.add_argument(
-        "--foot-rise-ratio",
-        type=float,
-        default=GaitParams().foot_rise_ratio,
-        metavar="R",
-        help="GaitParams.foot_rise_ratio, for every walk (default %(default)s)",
-    )
+    add_landing_options(parser)
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     check_counts(parser, args, "positions", "workers")
-    if not args.touchdown_rate > 0.0:
-        parser.error(f"--touchdown-rate must be > 0, got {args.touchdown_rate}")
-    ratio = args.foot_rise_ratio
-    if not 0.0 <= ratio < 1.0:
-        parser.error(f"--foot-rise-ratio must be in [0, 1), got {ratio}")
     landings = args.landing.split(",")
-    if set(landings) == {"off"} and (args.stance_reference or not math.isinf(args.touchdown_rate)):
-        parser.error("--stance-reference and --touchdown-rate need a landing other than off")
-    options = (args.stance_reference, args.touchdown_rate, ratio)
+    options = check_landing_options(parser, args, landings)
+    ratio = options[2]
     try:
         heights = [float(h) for h in args.heights.split(",")]
     except ValueError:

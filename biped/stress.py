@@ -47,6 +47,7 @@ __all__ = [
     "SUCCESS_OUTCOME",
     "WALL_CLOCK_METRICS",
     "Z95",
+    "COURSE_FIELDS",
     "CampaignProgress",
     "CampaignSpec",
     "Condition",
@@ -57,6 +58,8 @@ __all__ = [
     "load_results",
     "local_cluster",
     "main_for_tests",
+    "mcnemar_exact_p",
+    "paired_comparisons",
     "run_campaign",
     "run_episode",
     "summarize",
@@ -71,6 +74,9 @@ FEET = ("pcfs", "rigid")
 SUCCESS_OUTCOME = "crossed"
 #: z of a two-sided 95 % normal interval.
 Z95 = 1.959964
+#: The condition fields that fix the course: conditions equal in them walk the same terrain
+#: for each seed (their controllers, feet or sensor noise differ, the ground does not).
+COURSE_FIELDS = ("terrain", "height_m", "run_m", "stairs_count", "gap_m")
 #: Files written into the output folder.
 RESULTS_FILE = "results.jsonl"
 SUMMARY_JSON = "summary.json"
@@ -645,16 +651,101 @@ def summarize(
     ``failure_causes`` (cause -> count). A condition without rows has ``None`` rates.
     """
     by_key: dict[str, list[dict[str, Any]]] = {}
-    found: dict[str, Condition] = {}
     for row in rows:
         by_key.setdefault(row["key"], []).append(dict(row))
+    return [
+        _condition_entry(condition, by_key.get(key, []))
+        for key, condition in _ordered_conditions(rows, conditions).items()
+    ]
+
+
+def _ordered_conditions(
+    rows: Iterable[Mapping[str, Any]], conditions: Sequence[Condition]
+) -> dict[str, Condition]:
+    """Key -> condition: ``conditions`` in order, then those only in ``rows``, sorted."""
+    found: dict[str, Condition] = {}
+    for row in rows:
         found.setdefault(row["key"], Condition.from_fields(row))
     order = list(dict.fromkeys(c.key() for c in conditions))
     named = {c.key(): c for c in conditions}
     extra = sorted(set(found) - set(order), key=lambda k: _sort_key(found[k]))
-    return [
-        _condition_entry(named.get(key) or found[key], by_key.get(key, [])) for key in order + extra
-    ]
+    return {key: named.get(key) or found[key] for key in order + extra}
+
+
+def mcnemar_exact_p(only_a: int, only_b: int) -> float:
+    """Two-sided exact McNemar p-value of two conditions walked on the same seeds.
+
+    Only the discordant seeds count, those one condition crossed and the other did not.
+    If both conditions succeed equally often, each of the ``n = only_a + only_b`` is
+    ``a``'s with probability 1/2, so ``p = min(1, 2 P[X <= min(only_a, only_b)])`` with
+    ``X ~ Binomial(n, 1/2)``; 1 when no seed is discordant.
+
+    Args:
+        only_a: Seeds that ``a`` crossed and ``b`` did not (an integer >= 0).
+        only_b: Seeds that ``b`` crossed and ``a`` did not (an integer >= 0).
+
+    Raises:
+        InvalidParameterError: On a count that is not an integer >= 0.
+    """
+    for name, value in (("only_a", only_a), ("only_b", only_b)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+            raise InvalidParameterError(name, value, "an integer >= 0")
+    n = only_a + only_b
+    if n == 0:
+        return 1.0
+    tail = sum(math.comb(n, i) for i in range(min(only_a, only_b) + 1))
+    return min(1.0, 2.0 * tail / 2**n)
+
+
+def paired_comparisons(
+    rows: Iterable[Mapping[str, Any]], conditions: Sequence[Condition] = ()
+) -> list[dict[str, object]]:
+    """Each pair of conditions on the same course, over the seeds both walked.
+
+    A seed's terrain depends on the course (:data:`COURSE_FIELDS`) and the seed only, so two
+    conditions on one course meet the same ground seed by seed, and which seeds each
+    crossed is a paired comparison: an episode's outcome is chaotic, and the seeds that
+    two conditions fail on are often different ones, so their success rates alone say
+    little about which is better. Conditions are taken in :func:`summarize`'s order.
+
+    Returns:
+        One entry per pair ``(a, b)``, ``a`` first in that order, with at least one seed
+        in common: ``a`` and ``b`` (the condition keys), ``course`` (the course fields),
+        ``differs`` (``{field: [a's value, b's value]}``), ``seeds`` (in common), ``both``,
+        ``only_a``, ``only_b``, ``neither`` (seeds crossed by both, by ``a`` alone, by
+        ``b`` alone, by neither) and ``mcnemar_p`` (:func:`mcnemar_exact_p`).
+    """
+    rows = list(rows)
+    outcomes: dict[str, dict[int, bool]] = {}
+    for row in rows:
+        outcomes.setdefault(row["key"], {})[int(row["seed"])] = bool(row["success"])
+    ordered = [(key, c.fields()) for key, c in _ordered_conditions(rows, conditions).items()]
+    pairs = []
+    for (key_a, a), (key_b, b) in itertools.combinations(ordered, 2):
+        if any(a[name] != b[name] for name in COURSE_FIELDS):
+            continue
+        seen_a, seen_b = outcomes.get(key_a, {}), outcomes.get(key_b, {})
+        seeds = sorted(seen_a.keys() & seen_b.keys())
+        if not seeds:
+            continue
+        both = sum(seen_a[s] and seen_b[s] for s in seeds)
+        only_a = sum(seen_a[s] and not seen_b[s] for s in seeds)
+        only_b = sum(seen_b[s] and not seen_a[s] for s in seeds)
+        pairs.append(
+            {
+                "a": key_a,
+                "b": key_b,
+                "course": {name: a[name] for name in COURSE_FIELDS},
+                "differs": {name: [a[name], b[name]] for name in a if a[name] != b[name]},
+                "seeds": len(seeds),
+                "both": both,
+                "only_a": only_a,
+                "only_b": only_b,
+                "neither": len(seeds) - both - only_a - only_b,
+                "mcnemar_p": mcnemar_exact_p(only_a, only_b),
+            }
+        )
+    return pairs
 
 
 def _sort_key(c: Condition) -> tuple:
@@ -731,6 +822,41 @@ def _markdown_table(entries: Sequence[Mapping[str, Any]]) -> str:
             f"| {impact} | {causes} |"
         )
     return header + "\n".join(lines) + "\n"
+
+
+def _course_label(course: Mapping[str, Any]) -> str:
+    """A course (:data:`COURSE_FIELDS`): its terrain, run, count and gap where given, height."""
+    label = course["terrain"]
+    if course["run_m"] is not None:
+        label += f", run {course['run_m']:g} m"
+    if course["stairs_count"] is not None:
+        label += f", {course['stairs_count']} stairs"
+    if course["gap_m"] is not None:
+        label += f", gap {course['gap_m']:g} m"
+    return label + f", {100 * course['height_m']:g} cm"
+
+
+def _paired_table(pairs: Sequence[Mapping[str, Any]]) -> str:
+    """The paired comparisons as a markdown section (empty without pairs)."""
+    if not pairs:
+        return ""
+    lines = [
+        "",
+        "Paired over the same seeds (each seed the same terrain for both; McNemar's exact "
+        "test on the seeds only one crossed):",
+        "",
+        "| course | a | b | seeds | both crossed | only a | only b | neither | p |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for pair in pairs:
+        course = _course_label(pair["course"])
+        a = ", ".join(f"{name} {values[0]}" for name, values in pair["differs"].items())
+        b = ", ".join(f"{name} {values[1]}" for name, values in pair["differs"].items())
+        lines.append(
+            f"| {course} | {a} | {b} | {pair['seeds']} | {pair['both']} | {pair['only_a']} "
+            f"| {pair['only_b']} | {pair['neither']} | {pair['mcnemar_p']:.3g} |"
+        )
+    return "\n".join(lines) + "\n"
 
 
 def _plot(entries: Sequence[Mapping[str, Any]], path: Path) -> Path:
@@ -1000,6 +1126,7 @@ def run_campaign(
     finally:
         writer.close()
     entries = summarize(rows, spec.conditions())
+    pairs = paired_comparisons(rows, spec.conditions())
     summary: dict[str, object] = {
         "out": str(out.resolve()),
         "results": str(results.resolve()),
@@ -1015,10 +1142,11 @@ def run_campaign(
         "executor": executor,
         "campaign_wall_time_s": time.perf_counter() - started,
         "conditions": entries,
+        "paired": pairs,
     }
     summary = json_ready(summary)  # type: ignore[assignment]
     (out / SUMMARY_JSON).write_text(json.dumps(summary, indent=2) + "\n")
-    (out / SUMMARY_MD).write_text(_markdown_table(entries))
+    (out / SUMMARY_MD).write_text(_markdown_table(entries) + _paired_table(pairs))
     _plot(entries, out / PLOT_FILE)
     return summary
 

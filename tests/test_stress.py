@@ -27,6 +27,8 @@ from biped.stress import (
     load_results,
     local_cluster,
     main_for_tests,
+    mcnemar_exact_p,
+    paired_comparisons,
     run_campaign,
     summarize,
     wilson_interval,
@@ -448,6 +450,88 @@ def test_summary_entries():
     assert empty["episodes"] == 0 and empty["success_rate"] is None
 
 
+@pytest.mark.parametrize(
+    "only_a, only_b, p",
+    [
+        (0, 0, 1.0),  # no discordant seed
+        (0, 5, 2 / 32),  # 2 P[X = 0], X ~ B(5, 1/2)
+        (1, 9, 2 * (1 + 10) / 1024),  # 2 P[X <= 1], X ~ B(10, 1/2)
+        (3, 3, 1.0),  # 2 * 42 / 64 > 1
+        (4, 1, 2 * (1 + 5) / 32),
+    ],
+)
+def test_mcnemar_exact_p_hand_values(only_a, only_b, p):
+    """Hand values of the doubled binomial tail (the two-sided exact McNemar test)."""
+    assert mcnemar_exact_p(only_a, only_b) == pytest.approx(p, abs=1e-15)
+
+
+def test_mcnemar_exact_p_against_scipy():
+    """Against scipy's two-sided exact binomial test at 1/2, an independent computation."""
+    from scipy.stats import binomtest
+
+    for n in range(1, 31):
+        for k in range(n + 1):
+            expected = binomtest(k, n, 0.5).pvalue
+            assert mcnemar_exact_p(k, n - k) == pytest.approx(expected, abs=1e-12)
+
+
+@pytest.mark.parametrize(
+    "only_a, only_b, name, bad",
+    [
+        (-1, 2, "only_a", -1),
+        (1.5, 2, "only_a", 1.5),
+        (True, 2, "only_a", True),
+        (2, -3, "only_b", -3),
+    ],
+)
+def test_mcnemar_exact_p_names_the_bad_count(only_a, only_b, name, bad):
+    with pytest.raises(InvalidParameterError) as info:
+        mcnemar_exact_p(only_a, only_b)
+    assert (info.value.name, info.value.value) == (name, bad)
+    assert f"invalid {name}: {bad!r} (must be an integer >= 0)" == str(info.value)
+
+
+def test_paired_comparisons_count_seed_by_seed():
+    """Conditions on one course pair up over their common seeds; another course does not.
+
+    pi crosses seeds 0-7, off seeds 2-3 and 8-9 (of 0-9): both 2, only pi 6, only off 2,
+    neither 0; p = 2 P[X <= 2], X ~ B(8, 1/2) = 2 * 37 / 256. rigid walked seeds 0-4 only.
+    """
+
+    def rows(condition, seeds, crossed):
+        return [
+            {"key": condition.key(), **condition.fields(), "seed": s, "success": s in crossed}
+            for s in seeds
+        ]
+
+    pi = Condition("random-steps", 0.04, "pi", "pcfs", 0.0)
+    off = Condition("random-steps", 0.04, "off", "pcfs", 0.0)
+    rigid = Condition("random-steps", 0.04, "pi", "rigid", 0.0)
+    other = Condition("random-steps", 0.02, "pi", "pcfs", 0.0)
+    all_rows = (
+        rows(pi, range(10), set(range(8)))
+        + rows(off, range(10), {2, 3, 8, 9})
+        + rows(rigid, range(5), {0})
+        + rows(other, range(10), set(range(10)))
+    )
+    pairs = paired_comparisons(all_rows, [pi, off, rigid, other])
+    assert [(p["a"], p["b"]) for p in pairs] == [
+        (pi.key(), off.key()),
+        (pi.key(), rigid.key()),
+        (off.key(), rigid.key()),
+    ]
+    first = pairs[0]
+    assert first["differs"] == {"landing": ["pi", "off"]}
+    assert first["course"]["height_m"] == 0.04 and first["course"]["terrain"] == "random-steps"
+    counts = (first["seeds"], first["both"], first["only_a"], first["only_b"], first["neither"])
+    assert counts == (10, 2, 6, 2, 0)
+    assert first["mcnemar_p"] == pytest.approx(2 * 37 / 256, abs=1e-15)
+    third = pairs[2]  # off against rigid, seeds 0-4: off crosses 2, 3; rigid 0
+    assert third["differs"] == {"landing": ["off", "pi"], "feet": ["pcfs", "rigid"]}
+    counts = (third["seeds"], third["both"], third["only_a"], third["only_b"], third["neither"])
+    assert counts == (5, 0, 2, 1, 2)
+
+
 # --------------------------------------------------------------------------- campaigns
 
 
@@ -470,7 +554,15 @@ def test_campaign_rows_summary_and_determinism(tmp_path, scheduler):
     on_disk = json.loads(Path(first["summary_json"]).read_text())
     assert on_disk["conditions"] == first["conditions"]
     assert Path(first["plot"]).stat().st_size > 1000
-    assert Path(first["summary_md"]).read_text().count("\n") == 2 + 4
+    # pi against off at each height (the fake episode does not look at the landing)
+    assert [(p["course"]["height_m"], p["differs"]) for p in first["paired"]] == [
+        (h, {"landing": ["pi", "off"]}) for h in (0.0, 0.04)
+    ]
+    assert all(p["only_a"] == p["only_b"] == 0 and p["mcnemar_p"] == 1.0 for p in first["paired"])
+    assert on_disk["paired"] == first["paired"]
+    markdown = Path(first["summary_md"]).read_text()
+    assert markdown.count("\n") == 2 + 4 + 5 + 2
+    assert "| random-steps, 4 cm | landing pi | landing off | 6 |" in markdown
 
 
 def test_diverged_episodes_are_failed_rows_not_a_crash(tmp_path, scheduler):
@@ -801,6 +893,28 @@ def test_unknown_steps_options_reach_the_walks(benchmarks_on_path, monkeypatch):
     )
 
 
+def test_fall_modes_options_reach_the_walk(benchmarks_on_path, monkeypatch):
+    """benchmarks/bench_fall_modes.py: the landing options go to the walk's landing and the
+    rise ratio to its gait, as in ``biped stress``."""
+    import bench_fall_modes as bench
+
+    import biped.episodes
+
+    seen = []
+
+    def fake_walk(**kwargs):
+        seen.append((kwargs["landing"], kwargs["gait"].foot_rise_ratio, kwargs["seed"]))
+        raise RuntimeError("stop here")
+
+    monkeypatch.setattr(biped.episodes, "run_walk", fake_walk)
+    with pytest.raises(RuntimeError, match="stop here"):
+        bench.episode(("random-steps", 0.04, 3, "pi", 8.0, 60.0, (True, 0.1, 0.0)))
+    ((landing, ratio, seed),) = seen
+    assert (landing.mode, landing.stance_reference, landing.touchdown_rate) == ("pi", True, 0.1)
+    assert (ratio, seed) == (0.0, 3)
+
+
+@pytest.mark.parametrize("script", ["bench_unknown_steps", "bench_fall_modes"])
 @pytest.mark.parametrize(
     "argv, fragment",
     [
@@ -809,13 +923,16 @@ def test_unknown_steps_options_reach_the_walks(benchmarks_on_path, monkeypatch):
         (["--landing", "off", "--stance-reference"], "need a landing other than off"),
     ],
 )
-def test_unknown_steps_bad_options_exit_2(benchmarks_on_path, monkeypatch, capsys, argv, fragment):
-    """benchmarks/bench_unknown_steps.py: a bad option is refused before any walk, exit 2."""
+def test_landing_options_bad_values_exit_2(
+    benchmarks_on_path, monkeypatch, capsys, script, argv, fragment
+):
+    """benchmarks/bench_unknown_steps.py, bench_fall_modes.py: a bad landing option is
+    refused before any walk, exit 2."""
+    import importlib
     import sys
 
-    import bench_unknown_steps as bench
-
-    monkeypatch.setattr(sys, "argv", ["bench_unknown_steps.py", *argv])
+    bench = importlib.import_module(script)
+    monkeypatch.setattr(sys, "argv", [f"{script}.py", *argv])
     monkeypatch.setattr(bench, "run_tasks", lambda *a: pytest.fail("walked"))
     with pytest.raises(SystemExit) as info:
         bench.main()
