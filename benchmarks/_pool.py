@@ -25,8 +25,12 @@ def field_parser(doc: str) -> argparse.ArgumentParser:
 
 
 def add_landing_options(parser: argparse.ArgumentParser) -> None:
-    """Add ``--stance-reference``, ``--touchdown-rate`` [m/s] and ``--foot-rise-ratio``:
-    the landing options of ``biped stress`` (``LandingParams``, ``GaitParams``)."""
+    """Add the landing options of ``biped stress`` to ``parser``.
+
+    ``--stance-reference`` and ``--touchdown-rate`` [m/s] (``LandingParams``) and
+    ``--foot-rise-ratio`` (``GaitParams``); read them back with
+    :func:`check_landing_options`.
+    """
     from walking import GaitParams
 
     parser.add_argument(
@@ -53,16 +57,29 @@ def add_landing_options(parser: argparse.ArgumentParser) -> None:
 def check_landing_options(
     parser: argparse.ArgumentParser, args: argparse.Namespace, landings: Sequence[str]
 ) -> tuple[bool, float, float]:
-    """``(stance_reference, touchdown_rate, foot_rise_ratio)`` of :func:`add_landing_options`;
-    exit with code 2 (``parser.error``) on a rate that is not > 0, a ratio outside [0, 1),
-    or a landing option with ``off`` the only landing of ``landings``."""
+    """The options of :func:`add_landing_options`, checked.
+
+    Args:
+        parser: The parser they were added to (its ``error`` exits with code 2).
+        args: The parsed arguments.
+        landings: The landing modes the run walks.
+
+    Returns:
+        ``(stance_reference, touchdown_rate [m/s], foot_rise_ratio)``; exits with code 2
+        on a rate that is not > 0, a ratio outside [0, 1), or a landing option when
+        ``off`` is the only landing.
+    """
     if not args.touchdown_rate > 0.0:
         parser.error(f"--touchdown-rate must be > 0, got {args.touchdown_rate}")
     ratio = args.foot_rise_ratio
     if not 0.0 <= ratio < 1.0:
         parser.error(f"--foot-rise-ratio must be in [0, 1), got {ratio}")
     if set(landings) == {"off"} and (args.stance_reference or not math.isinf(args.touchdown_rate)):
-        parser.error("--stance-reference and --touchdown-rate need a landing other than off")
+        parser.error(
+            "--stance-reference and --touchdown-rate need a landing other than off, got "
+            f"--landing {','.join(landings)} with --stance-reference {args.stance_reference}, "
+            f"--touchdown-rate {args.touchdown_rate}"
+        )
     return args.stance_reference, args.touchdown_rate, ratio
 
 

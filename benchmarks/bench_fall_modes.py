@@ -40,6 +40,8 @@ from _pool import (
     run_tasks,
 )
 
+from walking.landing import LANDING_MODES
+
 #: Toe patterns (``TOES`` order fl, fr, rl, rr) of a foot bearing on one side or one end.
 EDGE_PATTERNS = {"x.x.", ".x.x", "xx..", "..xx", "x...", ".x..", "..x.", "...x"}
 
@@ -129,7 +131,7 @@ def episode(args: tuple) -> dict:
 def main() -> None:
     parser = field_parser(__doc__)
     parser.add_argument("--terrain", default="random-steps")
-    parser.add_argument("--landing", default="pi")
+    parser.add_argument("--landing", default="pi", choices=LANDING_MODES)
     parser.add_argument("--tilt-deg", type=float, default=8.0)
     parser.add_argument("--duration", type=float, default=60.0)
     add_landing_options(parser)

@@ -13,8 +13,9 @@ resume retries it. A worker that dies has its episodes rerun elsewhere by dask; 
 deduplicated on their (condition, seed) key when written.
 
 The summary (``summary.json``, ``summary.md``) gives per condition the success rate with its
-Wilson score interval, the median peak impact and the failure causes; ``success_rate.png``
-plots the success rate against the step height.
+Wilson score interval, the median peak impact and the failure causes, and pairs the
+conditions that walk the same course seed by seed (McNemar's exact test on the seeds only
+one of them crossed); ``success_rate.png`` plots the success rate against the step height.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ import datetime
 import itertools
 import json
 import math
+import numbers
 import os
 import socket
 import statistics
@@ -41,13 +43,13 @@ from pcfs.clitools import EXIT_USAGE, UsageParser, check_output_dir, json_ready
 from pcfs.errors import InvalidParameterError, PcfsError, check_at_most, check_finite
 
 __all__ = [
+    "COURSE_FIELDS",
     "FEET",
     "LANDINGS",
     "RESULTS_FILE",
     "SUCCESS_OUTCOME",
     "WALL_CLOCK_METRICS",
     "Z95",
-    "COURSE_FIELDS",
     "CampaignProgress",
     "CampaignSpec",
     "Condition",
@@ -650,6 +652,7 @@ def summarize(
     ``ci95_low``/``ci95_high`` (Wilson, z = :data:`Z95`), ``median_peak_impact_N`` and
     ``failure_causes`` (cause -> count). A condition without rows has ``None`` rates.
     """
+    rows = list(rows)  # read twice
     by_key: dict[str, list[dict[str, Any]]] = {}
     for row in rows:
         by_key.setdefault(row["key"], []).append(dict(row))
@@ -676,25 +679,30 @@ def mcnemar_exact_p(only_a: int, only_b: int) -> float:
     """Two-sided exact McNemar p-value of two conditions walked on the same seeds.
 
     Only the discordant seeds count, those one condition crossed and the other did not.
-    If both conditions succeed equally often, each of the ``n = only_a + only_b`` is
-    ``a``'s with probability 1/2, so ``p = min(1, 2 P[X <= min(only_a, only_b)])`` with
-    ``X ~ Binomial(n, 1/2)``; 1 when no seed is discordant.
+    If both conditions succeed equally often, each of the ``n = only_a + only_b``
+    discordant seeds is ``a``'s with probability 1/2, so
+    ``p = min(1, 2 P[X <= min(only_a, only_b)])`` with ``X ~ Binomial(n, 1/2)``.
 
     Args:
         only_a: Seeds that ``a`` crossed and ``b`` did not (an integer >= 0).
         only_b: Seeds that ``b`` crossed and ``a`` did not (an integer >= 0).
 
+    Returns:
+        The p-value, in [0, 1] (under 1e-308 it rounds to 0); 1 when no seed is
+        discordant.
+
     Raises:
         InvalidParameterError: On a count that is not an integer >= 0.
     """
     for name, value in (("only_a", only_a), ("only_b", only_b)):
-        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 0:
             raise InvalidParameterError(name, value, "an integer >= 0")
+    only_a, only_b = int(only_a), int(only_b)
     n = only_a + only_b
     if n == 0:
         return 1.0
     tail = sum(math.comb(n, i) for i in range(min(only_a, only_b) + 1))
-    return min(1.0, 2.0 * tail / 2**n)
+    return min(1.0, tail / 2 ** (n - 1))  # exact integers: no overflow for large n
 
 
 def paired_comparisons(
@@ -706,7 +714,14 @@ def paired_comparisons(
     conditions on one course meet the same ground seed by seed, and which seeds each
     crossed is a paired comparison: an episode's outcome is chaotic, and the seeds that
     two conditions fail on are often different ones, so their success rates alone say
-    little about which is better. Conditions are taken in :func:`summarize`'s order.
+    little about which is better. Every pair on a course is listed, with no correction
+    for the number of pairs.
+
+    Args:
+        rows: Results rows (``key``, ``seed``, ``success`` and the condition fields); of a
+            (key, seed) given twice the first counts, as in the results file.
+        conditions: Conditions to take first, in this order (:func:`summarize`'s); those
+            only in ``rows`` follow, sorted.
 
     Returns:
         One entry per pair ``(a, b)``, ``a`` first in that order, with at least one seed
@@ -718,7 +733,7 @@ def paired_comparisons(
     rows = list(rows)
     outcomes: dict[str, dict[int, bool]] = {}
     for row in rows:
-        outcomes.setdefault(row["key"], {})[int(row["seed"])] = bool(row["success"])
+        outcomes.setdefault(row["key"], {}).setdefault(int(row["seed"]), bool(row["success"]))
     ordered = [(key, c.fields()) for key, c in _ordered_conditions(rows, conditions).items()]
     pairs = []
     for (key_a, a), (key_b, b) in itertools.combinations(ordered, 2):
@@ -836,6 +851,15 @@ def _course_label(course: Mapping[str, Any]) -> str:
     return label + f", {100 * course['height_m']:g} cm"
 
 
+def _shown(value: object) -> str:
+    """A condition field's value in the paired table: ``default`` for None, on / off."""
+    if value is None:
+        return "default"
+    if isinstance(value, bool):
+        return "on" if value else "off"
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
 def _paired_table(pairs: Sequence[Mapping[str, Any]]) -> str:
     """The paired comparisons as a markdown section (empty without pairs)."""
     if not pairs:
@@ -850,8 +874,8 @@ def _paired_table(pairs: Sequence[Mapping[str, Any]]) -> str:
     ]
     for pair in pairs:
         course = _course_label(pair["course"])
-        a = ", ".join(f"{name} {values[0]}" for name, values in pair["differs"].items())
-        b = ", ".join(f"{name} {values[1]}" for name, values in pair["differs"].items())
+        a = ", ".join(f"{name} {_shown(values[0])}" for name, values in pair["differs"].items())
+        b = ", ".join(f"{name} {_shown(values[1])}" for name, values in pair["differs"].items())
         lines.append(
             f"| {course} | {a} | {b} | {pair['seeds']} | {pair['both']} | {pair['only_a']} "
             f"| {pair['only_b']} | {pair['neither']} | {pair['mcnemar_p']:.3g} |"
@@ -1053,7 +1077,8 @@ def run_campaign(
         (runner errors: the episode function raised or its worker kept dying; not
         written, so a resume retries them), ``errors`` (the first few), the paths
         ``results``, ``summary_json``, ``summary_md``, ``plot``, ``executor``,
-        ``campaign_wall_time_s``, and ``conditions`` (see :func:`summarize`).
+        ``campaign_wall_time_s``, ``conditions`` (see :func:`summarize`) and ``paired``
+        (see :func:`paired_comparisons`).
 
     Raises:
         InvalidParameterError: ``workers < 1``, or both ``workers`` and ``scheduler``.

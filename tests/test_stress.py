@@ -442,6 +442,7 @@ def test_summary_entries():
         for s in range(10)
     ]
     other = Condition("random-steps", 0.06, "pi", "pcfs", 0.0)
+    assert summarize(iter(rows)) == summarize(rows)  # rows are read twice
     (entry, empty) = summarize(rows, [c, other])
     assert entry["episodes"] == 10 and entry["successes"] == 8 and entry["success_rate"] == 0.8
     assert (entry["ci95_low"], entry["ci95_high"]) == wilson_interval(8, 10)
@@ -466,13 +467,18 @@ def test_mcnemar_exact_p_hand_values(only_a, only_b, p):
 
 
 def test_mcnemar_exact_p_against_scipy():
-    """Against scipy's two-sided exact binomial test at 1/2, an independent computation."""
+    """Against scipy's two-sided exact binomial test at 1/2, an independent computation,
+    up to 2000 discordant seeds (past 1024, where 2**n no longer fits a float)."""
     from scipy.stats import binomtest
 
     for n in range(1, 31):
         for k in range(n + 1):
             expected = binomtest(k, n, 0.5).pvalue
             assert mcnemar_exact_p(k, n - k) == pytest.approx(expected, abs=1e-12)
+    for k, n in ((950, 2000), (1000, 2000), (480, 1030)):
+        expected = binomtest(k, n, 0.5).pvalue
+        assert mcnemar_exact_p(k, n - k) == pytest.approx(expected, rel=1e-9, abs=1e-300)
+    assert mcnemar_exact_p(np.int64(4), np.int64(1)) == pytest.approx(12 / 32, abs=1e-15)
 
 
 @pytest.mark.parametrize(
@@ -526,10 +532,41 @@ def test_paired_comparisons_count_seed_by_seed():
     counts = (first["seeds"], first["both"], first["only_a"], first["only_b"], first["neither"])
     assert counts == (10, 2, 6, 2, 0)
     assert first["mcnemar_p"] == pytest.approx(2 * 37 / 256, abs=1e-15)
+    second = pairs[1]  # pi against rigid, seeds 0-4: pi crosses all five, rigid seed 0
+    assert second["differs"] == {"feet": ["pcfs", "rigid"]}
+    counts = (second["seeds"], second["both"], second["only_a"], second["only_b"])
+    assert counts == (5, 1, 4, 0) and second["neither"] == 0
+    assert second["mcnemar_p"] == pytest.approx(2 / 16, abs=1e-15)
     third = pairs[2]  # off against rigid, seeds 0-4: off crosses 2, 3; rigid 0
     assert third["differs"] == {"landing": ["off", "pi"], "feet": ["pcfs", "rigid"]}
     counts = (third["seeds"], third["both"], third["only_a"], third["only_b"], third["neither"])
     assert counts == (5, 0, 2, 1, 2)
+    # Without conditions, the rows' own (sorted) order: off before pi, pcfs before rigid.
+    assert [(p["a"], p["b"]) for p in paired_comparisons(all_rows)] == [
+        (off.key(), pi.key()),
+        (off.key(), rigid.key()),
+        (pi.key(), rigid.key()),
+    ]
+    # A generator works as well as a list.
+    assert paired_comparisons(iter(all_rows), [pi, off, rigid, other]) == pairs
+
+
+def test_paired_comparisons_need_the_same_course_and_common_seeds():
+    """A different foothold length is another course (no pair); two conditions on one
+    course with no seed in common make no pair; of a (key, seed) given twice the first
+    row counts, as in the results file."""
+
+    def row(condition, seed, success):
+        return {"key": condition.key(), **condition.fields(), "seed": seed, "success": success}
+
+    pi = Condition("random-steps", 0.04, "pi", "pcfs", 0.0)
+    longer = Condition("random-steps", 0.04, "off", "pcfs", 0.0, run=0.35)
+    off = Condition("random-steps", 0.04, "off", "pcfs", 0.0)
+    rows = [row(pi, 0, True), row(longer, 0, False), row(off, 1, False)]
+    assert paired_comparisons(rows, [pi, longer, off]) == []
+    rows += [row(off, 0, False), row(off, 0, True)]  # the second row of (off, 0) is ignored
+    ((pair,),) = [paired_comparisons(rows, [pi, longer, off])]
+    assert (pair["b"], pair["seeds"], pair["only_a"], pair["only_b"]) == (off.key(), 1, 1, 0)
 
 
 # --------------------------------------------------------------------------- campaigns
@@ -914,6 +951,41 @@ def test_fall_modes_options_reach_the_walk(benchmarks_on_path, monkeypatch):
     assert (ratio, seed) == (0.0, 3)
 
 
+@pytest.mark.parametrize(
+    "argv, options, rate",
+    [
+        ([], (False, math.inf, 0.2), None),
+        (
+            ["--stance-reference", "--touchdown-rate", "0.1", "--foot-rise-ratio", "0"],
+            (True, 0.1, 0.0),
+            0.1,
+        ),
+    ],
+)
+def test_fall_modes_main_passes_the_options(
+    benchmarks_on_path, monkeypatch, capsys, argv, options, rate
+):
+    """benchmarks/bench_fall_modes.py: the command line's options reach every episode's
+    task, and the JSON summary names them (an unlimited rate as null)."""
+    import sys
+
+    import bench_fall_modes as bench
+
+    tasks_seen = []
+
+    def fake_run(fn, tasks, workers):
+        tasks_seen.extend(tasks)
+        return [{"seed": t[2], "crossed": True, "fell": False} for t in tasks]
+
+    monkeypatch.setattr(sys, "argv", ["bench_fall_modes.py", "--episodes", "2", *argv, "--json"])
+    monkeypatch.setattr(bench, "run_tasks", fake_run)
+    bench.main()
+    summary = json.loads(capsys.readouterr().out)["summary"]
+    assert [t[2] for t in tasks_seen] == [0, 1] and {t[-1] for t in tasks_seen} == {options}
+    assert (summary["stance_reference"], summary["foot_rise_ratio"]) == (options[0], options[2])
+    assert summary["touchdown_rate_m_per_s"] == rate and summary["crossed"] == 2
+
+
 @pytest.mark.parametrize("script", ["bench_unknown_steps", "bench_fall_modes"])
 @pytest.mark.parametrize(
     "argv, fragment",
@@ -921,6 +993,7 @@ def test_fall_modes_options_reach_the_walk(benchmarks_on_path, monkeypatch):
         (["--foot-rise-ratio", "1"], "--foot-rise-ratio must be in [0, 1), got 1.0"),
         (["--touchdown-rate", "0"], "--touchdown-rate must be > 0, got 0.0"),
         (["--landing", "off", "--stance-reference"], "need a landing other than off"),
+        (["--landing", "off", "--touchdown-rate", "0.1"], "--touchdown-rate 0.1"),
     ],
 )
 def test_landing_options_bad_values_exit_2(
