@@ -14,7 +14,7 @@ tilted beyond ``--tilt-deg`` before the fall (the excursion it did not recover f
 
 It prints one line per fallen episode and a summary (how many falls of each direction,
 how many with a wait for a late landing in progress, how many on a foot bearing on one
-side or one end of its toes only).
+side or one end of its toes only, how many on one bearing on a diagonal of them).
 
     python benchmarks/bench_fall_modes.py [--terrain random-steps] [--height 0.04]
         [--episodes 20] [--seed0 0] [--landing pi] [--tilt-deg 8] [--workers 2]
@@ -44,6 +44,9 @@ from walking.landing import LANDING_MODES
 
 #: Toe patterns (``TOES`` order fl, fr, rl, rr) of a foot bearing on one side or one end.
 EDGE_PATTERNS = {"x.x.", ".x.x", "xx..", "..xx", "x...", ".x..", "..x.", "...x"}
+#: ... and on a diagonal (front left with rear right, or front right with rear left): a line
+#: of support too, about which the foot rolls and pitches at once.
+DIAGONAL_PATTERNS = {"x..x", ".xx."}
 
 
 def direction(roll_deg: float, pitch_deg: float) -> str:
@@ -123,6 +126,7 @@ def episode(args: tuple) -> dict:
             landing_waited_s=None if current is None else current["waited_s"],
             landing_touched_before_tilt=touched and current["touchdown_time_s"] <= t,
             on_edge=any(first["toes"][side] in EDGE_PATTERNS for side in bearing),
+            on_diagonal=any(first["toes"][side] in DIAGONAL_PATTERNS for side in bearing),
             felt_error_before_m=max(recent) if recent else None,
         )
     return row
@@ -163,6 +167,7 @@ def main() -> None:
         "backward": sum(r["direction"] == "backward" for r in falls),
         "during_a_wait": len(waits),
         "on_an_edge_of_the_toes": sum(r["on_edge"] for r in falls),
+        "on_a_diagonal_of_the_toes": sum(r["on_diagonal"] for r in falls),
         "felt_off_by_over_5mm_before": sum(
             (r["felt_error_before_m"] or 0.0) > 0.005 for r in falls
         ),
@@ -196,7 +201,8 @@ def main() -> None:
         f"{s['crossed']}/{s['episodes']} crossed; {s['falls']} falls: {s['lateral']} lateral, "
         f"{s['forward']} forward, {s['backward']} backward; {s['during_a_wait']} during a wait "
         f"of over 0.05 s; {s['on_an_edge_of_the_toes']} on a foot bearing on an edge of its "
-        f"toes; {s['felt_off_by_over_5mm_before']} with the felt ground off by over 5 mm in the "
+        f"toes, {s['on_a_diagonal_of_the_toes']} on a diagonal; "
+        f"{s['felt_off_by_over_5mm_before']} with the felt ground off by over 5 mm in the "
         f"2 s before; wall time {s['wall_time_s']:.0f} s"
     )
 

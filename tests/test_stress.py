@@ -853,7 +853,8 @@ def benchmarks_on_path(monkeypatch):
 def test_fall_mode_classification(benchmarks_on_path):
     """benchmarks/bench_fall_modes.py: a tilt is lateral when the roll is the larger, else
     forward for a positive pitch (nose down); toes touching read ``x`` (TOES order), and
-    a foot on one side or one end of its toes counts as on an edge, four toes do not."""
+    a foot on one side or one end of its toes counts as on an edge, four toes do not, and the
+    two diagonals are counted apart."""
     import bench_fall_modes as bench
 
     assert bench.direction(8.0, 2.0) == "lateral"
@@ -864,6 +865,9 @@ def test_fall_mode_classification(benchmarks_on_path):
     assert bench.pattern([0.0] * 4) == "xxxx"
     assert {"x.x.", "..xx", "...x"} <= bench.EDGE_PATTERNS
     assert "xxxx" not in bench.EDGE_PATTERNS and "x.xx" not in bench.EDGE_PATTERNS
+    # the diagonals, fl with rr and fr with rl, are lines of support apart from the edges
+    assert bench.DIAGONAL_PATTERNS == {"x..x", ".xx."}
+    assert not bench.DIAGONAL_PATTERNS & bench.EDGE_PATTERNS
 
 
 def test_unknown_steps_positions(benchmarks_on_path):
