@@ -83,6 +83,23 @@ def check_landing_options(
     return args.stance_reference, args.touchdown_rate, ratio
 
 
+def walk_params(landing: str, options: tuple[bool, float, float]) -> tuple:
+    """``(LandingParams, GaitParams)`` of a walk with ``landing`` and the options of
+    :func:`check_landing_options`: the landing options go to every landing but ``off``
+    (which stays the walk without landing control), the rise ratio to every walk."""
+    from walking import GaitParams
+    from walking.landing import LandingParams
+
+    stance_reference, rate, ratio = options
+    plans = landing != "off"
+    params = LandingParams(
+        mode=landing,
+        stance_reference=stance_reference and plans,
+        touchdown_rate=rate if plans else math.inf,
+    )
+    return params, GaitParams(foot_rise_ratio=ratio)
+
+
 def check_counts(parser: argparse.ArgumentParser, args: argparse.Namespace, *names: str) -> None:
     """Exit with code 2 (``parser.error``) unless each named option is an integer >= 1."""
     for name in names:

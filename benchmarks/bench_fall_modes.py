@@ -38,6 +38,7 @@ from _pool import (
     field_parser,
     parse_field_args,
     run_tasks,
+    walk_params,
 )
 
 from walking.landing import LANDING_MODES
@@ -65,11 +66,8 @@ def episode(args: tuple) -> dict:
     terrain_name, height, seed, landing, tilt_deg, duration, options = args
     from biped.episodes import run_walk
     from biped.terrain import make_terrain
-    from walking import GaitParams
-    from walking.landing import LandingParams
 
-    stance_reference, rate, ratio = options
-    params = LandingParams(mode=landing, stance_reference=stance_reference, touchdown_rate=rate)
+    params, gait = walk_params(landing, options)
 
     first: dict = {}  # the last excursion beyond tilt_deg so far (the one that fell)
     above = [False]
@@ -97,7 +95,7 @@ def episode(args: tuple) -> dict:
         terrain=terrain,
         duration=duration,
         landing=params,
-        gait=GaitParams(foot_rise_ratio=ratio),
+        gait=gait,
         seed=seed,
         frame_callback=watch,
     )

@@ -27,9 +27,14 @@ import json
 import math
 import time
 
-from _pool import add_landing_options, check_counts, check_landing_options, run_tasks
+from _pool import (
+    add_landing_options,
+    check_counts,
+    check_landing_options,
+    run_tasks,
+    walk_params,
+)
 
-from walking import GaitParams
 from walking.observer import COM_OBSERVERS
 
 STRIDE = 0.2  # one stride of the default gait: two 0.1 m steps [m]
@@ -57,18 +62,10 @@ def episode(args: tuple) -> dict:
     from biped.episodes import run_course, split_landing_peaks
     from biped.model import default_com_observer
     from walking import DcmStabilizer
-    from walking.landing import LandingParams
 
     observer = default_com_observer(feet) if observer is None else observer
     stabilizer = DcmStabilizer.with_com_observer(observer)
-    stance_reference, rate, ratio = options
-    plans = landing != "off"
-    params = LandingParams(
-        mode=landing,
-        stance_reference=stance_reference and plans,
-        touchdown_rate=rate if plans else math.inf,
-    )
-    gait = GaitParams(foot_rise_ratio=ratio)
+    params, gait = walk_params(landing, options)
     result = run_course(
         terrain,
         height,
@@ -96,7 +93,9 @@ def episode(args: tuple) -> dict:
         "unpredicted_peak_N": max(unpredicted) if unpredicted else None,
         "predicted_peak_N": max(predicted) if predicted else None,
         "stance_reference": params.stance_reference,
-        "touchdown_rate_m_per_s": None if math.isinf(params.touchdown_rate) else rate,
+        "touchdown_rate_m_per_s": None
+        if math.isinf(params.touchdown_rate)
+        else params.touchdown_rate,
         "foot_rise_ratio": gait.foot_rise_ratio,
     }
 

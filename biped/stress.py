@@ -783,6 +783,18 @@ def _sort_key(c: Condition) -> tuple:
     )
 
 
+def _terrain_label(entry: Mapping[str, Any]) -> str:
+    """An entry's or a course's terrain, with its run, count and gap where given."""
+    label = entry["terrain"]
+    if entry.get("run_m") is not None:
+        label += f", run {entry['run_m']:g} m"
+    if entry.get("stairs_count") is not None:
+        label += f", {entry['stairs_count']} stairs"
+    if entry.get("gap_m") is not None:
+        label += f", gap {entry['gap_m']:g} m"
+    return label
+
+
 def _label(entry: Mapping[str, Any]) -> str:
     """A summary entry's terrain, with its run, count, gap, observer and rise ratio.
 
@@ -792,13 +804,7 @@ def _label(entry: Mapping[str, Any]) -> str:
     """
     from biped.model import DEFAULT_COM_OBSERVERS
 
-    label = entry["terrain"]
-    if entry.get("run_m") is not None:
-        label += f", run {entry['run_m']:g} m"
-    if entry.get("stairs_count") is not None:
-        label += f", {entry['stairs_count']} stairs"
-    if entry.get("gap_m") is not None:
-        label += f", gap {entry['gap_m']:g} m"
+    label = _terrain_label(entry)
     observer = entry.get("com_observer") or "kinematic"
     if observer != DEFAULT_COM_OBSERVERS.get(entry.get("feet")):
         label += f", {observer} CoM observer"
@@ -841,14 +847,7 @@ def _markdown_table(entries: Sequence[Mapping[str, Any]]) -> str:
 
 def _course_label(course: Mapping[str, Any]) -> str:
     """A course (:data:`COURSE_FIELDS`): its terrain, run, count and gap where given, height."""
-    label = course["terrain"]
-    if course["run_m"] is not None:
-        label += f", run {course['run_m']:g} m"
-    if course["stairs_count"] is not None:
-        label += f", {course['stairs_count']} stairs"
-    if course["gap_m"] is not None:
-        label += f", gap {course['gap_m']:g} m"
-    return label + f", {100 * course['height_m']:g} cm"
+    return _terrain_label(course) + f", {100 * course['height_m']:g} cm"
 
 
 def _shown(value: object) -> str:
