@@ -92,6 +92,8 @@ _WORKER_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THR
 _LOST_WORKER_TIMEOUT = "3650 days"
 #: Runner errors listed in the summary (the count is always complete).
 _MAX_ERRORS_LISTED = 20
+#: Tries at starting a dask client or local cluster whose event loop is slow to start.
+_LOOP_START_TRIES = 3
 
 
 # --------------------------------------------------------------------------- conditions
@@ -990,18 +992,57 @@ def local_cluster(workers: int) -> Iterator[Any]:
     # default) can close a nanny for good when it fires while a later death is being
     # restarted; with every nanny gone a campaign would wait for ever. The nannies do
     # restart dead workers, so put it off past any campaign.
-    with (
-        dask.config.set({"distributed.deploy.lost-worker-timeout": _LOST_WORKER_TIMEOUT}),
-        LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=":0",  # any free port (the scheduler serves HTTP anyway)
-            silence_logs=logging.ERROR,
-            env=_WORKER_ENV,
-        ) as cluster,
-    ):
-        yield cluster
+    with dask.config.set({"distributed.deploy.lost-worker-timeout": _LOST_WORKER_TIMEOUT}):
+        cluster = _despite_a_slow_event_loop(
+            lambda: LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=":0",  # any free port (the scheduler serves HTTP anyway)
+                silence_logs=logging.ERROR,
+                env=_WORKER_ENV,
+            ),
+            f"a local cluster of {workers} workers",
+        )
+        with cluster:
+            yield cluster
+
+
+def _despite_a_slow_event_loop(make: Callable[[], Any], what: str) -> Any:
+    """``make()``, tried again while distributed's event loop misses its start.
+
+    A dask client or local cluster runs its event loop in a thread that distributed
+    starts and then waits a fixed 10 s for; on an overloaded machine the thread can
+    miss that, and distributed fails with a bare ``AssertionError`` from
+    ``LoopRunner._start_unlocked`` (seen once in CI, on 2 cores). That failure is tried
+    again, up to ``_LOOP_START_TRIES`` times in all; any other error is passed on.
+
+    Raises:
+        BipedError: the loop missed its start on every try; names ``what``.
+    """
+    for _ in range(_LOOP_START_TRIES - 1):
+        try:
+            return make()
+        except AssertionError as error:
+            if not _missed_its_start(error):
+                raise
+    try:
+        return make()
+    except AssertionError as error:
+        if not _missed_its_start(error):
+            raise
+        raise BipedError(
+            f"cannot start {what}: dask's event loop did not start within its 10 s, "
+            f"{_LOOP_START_TRIES} times (is this machine overloaded?)"
+        ) from None
+
+
+def _missed_its_start(error: AssertionError) -> bool:
+    """Whether ``error`` is distributed's event loop missing its start (see above)."""
+    import traceback
+
+    frames = traceback.extract_tb(error.__traceback__)
+    return bool(frames) and frames[-1].name == "_start_unlocked"
 
 
 @contextlib.contextmanager
@@ -1011,7 +1052,9 @@ def _client(workers: int | None, scheduler: str | None, n_tasks: int):
 
     if scheduler is not None:
         try:
-            client = Client(scheduler, timeout="10s")
+            client = _despite_a_slow_event_loop(
+                lambda: Client(scheduler, timeout="10s"), f"a client of --scheduler {scheduler!r}"
+            )
         except (OSError, TimeoutError, ValueError) as error:
             raise BipedError(f"cannot connect to --scheduler {scheduler!r}: {error}") from None
         with client:

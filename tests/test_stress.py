@@ -16,6 +16,7 @@ import cloudpickle
 import numpy as np
 import pytest
 
+import biped.stress as stress_module
 from biped.errors import BipedError
 from biped.stress import (
     RESULTS_FILE,
@@ -793,6 +794,68 @@ def test_cli_failed_to_run_exits_1(tmp_path, capsys, scheduler):
     captured = capsys.readouterr()
     assert json.loads(captured.out)["failed_to_run"] == 1
     assert "--resume" in captured.err.strip().splitlines()[-1]
+
+
+def loop_start_misses(monkeypatch, misses):
+    """distributed's event loop misses its 10 s start ``misses`` times, then starts.
+
+    The stand-in fails as distributed does (a bare ``AssertionError`` raised in
+    ``LoopRunner._start_unlocked``) without the 10 s wait. Returns the list of calls.
+    """
+    from distributed.utils import LoopRunner
+
+    real = LoopRunner._start_unlocked
+    calls = []
+
+    def _start_unlocked(self):
+        calls.append(self)
+        if len(calls) <= misses:
+            raise AssertionError
+        return real(self)
+
+    monkeypatch.setattr(LoopRunner, "_start_unlocked", _start_unlocked)
+    return calls
+
+
+def test_a_client_whose_event_loop_misses_its_start_is_tried_again(
+    tmp_path, scheduler, monkeypatch
+):
+    spec = CampaignSpec(heights=(0.02,), episodes=3)
+    reference = run_campaign(spec, tmp_path / "ref", episode_fn=fake_episode, scheduler=scheduler)
+    calls = loop_start_misses(monkeypatch, misses=stress_module._LOOP_START_TRIES - 1)
+    summary = run_campaign(spec, tmp_path / "out", episode_fn=fake_episode, scheduler=scheduler)
+    assert len(calls) == stress_module._LOOP_START_TRIES  # the last try started
+    assert summary["episodes_run"] == 3 and summary["conditions"] == reference["conditions"]
+
+
+def test_an_event_loop_that_never_starts_is_one_line_and_exit_2(
+    tmp_path, capsys, scheduler, monkeypatch
+):
+    calls = loop_start_misses(monkeypatch, misses=10**6)
+    argv = ["--heights", "0.02", "--episodes", "2", "--scheduler", scheduler]
+    assert main_for_tests([*argv, "--out", str(tmp_path)], episode_fn=fake_episode) == 2
+    assert len(calls) == stress_module._LOOP_START_TRIES
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert f"--scheduler {scheduler!r}" in line and "did not start within its 10 s" in line
+
+
+def test_a_local_cluster_whose_event_loop_misses_its_start_is_tried_again(monkeypatch):
+    calls = loop_start_misses(monkeypatch, misses=1)
+    with local_cluster(1) as cluster:
+        assert len(cluster.workers) == 1
+    assert len(calls) >= 2  # the missed start, then the cluster's own (and its client's)
+
+
+def test_other_assertion_errors_are_not_tried_again():
+    calls = []
+
+    def make():
+        calls.append(None)
+        raise AssertionError("a bug elsewhere")
+
+    with pytest.raises(AssertionError, match="a bug elsewhere"):
+        stress_module._despite_a_slow_event_loop(make, "a thing")
+    assert len(calls) == 1
 
 
 def test_progress_bar_shows_the_running_success_rate(monkeypatch):
