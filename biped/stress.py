@@ -1020,21 +1020,16 @@ def _despite_a_slow_event_loop(make: Callable[[], Any], what: str) -> Any:
     Raises:
         BipedError: the loop missed its start on every try; names ``what``.
     """
-    for _ in range(_LOOP_START_TRIES - 1):
+    for _ in range(_LOOP_START_TRIES):
         try:
             return make()
         except AssertionError as error:
             if not _missed_its_start(error):
                 raise
-    try:
-        return make()
-    except AssertionError as error:
-        if not _missed_its_start(error):
-            raise
-        raise BipedError(
-            f"cannot start {what}: dask's event loop did not start within its 10 s, "
-            f"{_LOOP_START_TRIES} times (is this machine overloaded?)"
-        ) from None
+    raise BipedError(
+        f"cannot start {what}: dask's event loop did not start within its 10 s, "
+        f"{_LOOP_START_TRIES} times (is this machine overloaded?)"
+    )
 
 
 def _missed_its_start(error: AssertionError) -> bool:
