@@ -7,6 +7,7 @@ import math
 import sys
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from typing import NamedTuple
 
 
 def field_parser(doc: str) -> argparse.ArgumentParser:
@@ -22,6 +23,34 @@ def field_parser(doc: str) -> argparse.ArgumentParser:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--json", action="store_true")
     return parser
+
+
+class LandingOptions(NamedTuple):
+    """The landing options of ``biped stress``, as :func:`check_landing_options` reads them."""
+
+    stance_reference: bool  # LandingParams.stance_reference
+    touchdown_rate: float  # LandingParams.touchdown_rate [m/s]; inf: unlimited
+    foot_rise_ratio: float  # GaitParams.foot_rise_ratio [-]
+
+    def json_keys(self) -> dict[str, object]:
+        """The keys a benchmark's JSON summary gives them (an unlimited rate as null)."""
+        rate = None if math.isinf(self.touchdown_rate) else self.touchdown_rate
+        return {
+            "stance_reference": self.stance_reference,
+            "touchdown_rate_m_per_s": rate,
+            "foot_rise_ratio": self.foot_rise_ratio,
+        }
+
+    def describe(self) -> str:
+        """One line for a benchmark's table, e.g. ``stance reference on, touchdown rate
+        0.1 m/s; foot rise ratio 0``."""
+        rate = (
+            ""
+            if math.isinf(self.touchdown_rate)
+            else f", touchdown rate {self.touchdown_rate:g} m/s"
+        )
+        reference = "on" if self.stance_reference else "off"
+        return f"stance reference {reference}{rate}; foot rise ratio {self.foot_rise_ratio:g}"
 
 
 def add_landing_options(parser: argparse.ArgumentParser) -> None:
@@ -56,7 +85,7 @@ def add_landing_options(parser: argparse.ArgumentParser) -> None:
 
 def check_landing_options(
     parser: argparse.ArgumentParser, args: argparse.Namespace, landings: Sequence[str]
-) -> tuple[bool, float, float]:
+) -> LandingOptions:
     """The options of :func:`add_landing_options`, checked.
 
     Args:
@@ -65,7 +94,7 @@ def check_landing_options(
         landings: The landing modes the run walks.
 
     Returns:
-        ``(stance_reference, touchdown_rate [m/s], foot_rise_ratio)``; exits with code 2
+        The :class:`LandingOptions`; exits with code 2
         on a rate that is not > 0, a ratio outside [0, 1), or a landing option when
         ``off`` is the only landing.
     """
@@ -80,24 +109,23 @@ def check_landing_options(
             f"--landing {','.join(landings)} with --stance-reference {args.stance_reference}, "
             f"--touchdown-rate {args.touchdown_rate}"
         )
-    return args.stance_reference, args.touchdown_rate, ratio
+    return LandingOptions(args.stance_reference, args.touchdown_rate, ratio)
 
 
-def walk_params(landing: str, options: tuple[bool, float, float]) -> tuple:
+def walk_params(landing: str, options: LandingOptions) -> tuple:
     """``(LandingParams, GaitParams)`` of a walk with ``landing`` and the options of
     :func:`check_landing_options`: the landing options go to every landing but ``off``
     (which stays the walk without landing control), the rise ratio to every walk."""
     from walking import GaitParams
     from walking.landing import LandingParams
 
-    stance_reference, rate, ratio = options
     plans = landing != "off"
     params = LandingParams(
         mode=landing,
-        stance_reference=stance_reference and plans,
-        touchdown_rate=rate if plans else math.inf,
+        stance_reference=options.stance_reference and plans,
+        touchdown_rate=options.touchdown_rate if plans else math.inf,
     )
-    return params, GaitParams(foot_rise_ratio=ratio)
+    return params, GaitParams(foot_rise_ratio=options.foot_rise_ratio)
 
 
 def check_counts(parser: argparse.ArgumentParser, args: argparse.Namespace, *names: str) -> None:

@@ -153,9 +153,7 @@ def main() -> None:
         "terrain": args.terrain,
         "height_m": args.height,
         "landing": args.landing,
-        "stance_reference": options[0],
-        "touchdown_rate_m_per_s": None if math.isinf(options[1]) else options[1],
-        "foot_rise_ratio": options[2],
+        **options.json_keys(),
         "episodes": len(rows),
         "crossed": sum(r["crossed"] for r in rows),
         "falls": len(falls),
@@ -174,11 +172,7 @@ def main() -> None:
     if args.json:
         print(json.dumps({"summary": summary, "episodes": rows}))
         return
-    rate = "" if math.isinf(options[1]) else f", touchdown rate {options[1]:g} m/s"
-    print(
-        f"landing {args.landing}: stance reference {'on' if options[0] else 'off'}{rate}; "
-        f"foot rise ratio {options[2]:g}"
-    )
+    print(f"landing {args.landing}: {options.describe()}")
     print(
         "seed  tilt t [s]  direction  roll/pitch [deg]  toes L / R   landing  waited [s]"
         "  felt err [mm]"

@@ -119,7 +119,6 @@ def main() -> None:
     check_counts(parser, args, "positions", "workers")
     landings = args.landing.split(",")
     options = check_landing_options(parser, args, landings)
-    ratio = options[2]
     try:
         heights = [float(h) for h in args.heights.split(",")]
     except ValueError:
@@ -175,22 +174,10 @@ def main() -> None:
         observers = sorted({s["com_observer"] for s in summary})
         observer = observers[0] if len(observers) == 1 else "by feet"
         out = {"com_observer": observer, "wall_time_s": wall, "conditions": summary}
-        out |= {
-            "stance_reference": args.stance_reference,
-            "touchdown_rate_m_per_s": None
-            if math.isinf(args.touchdown_rate)
-            else args.touchdown_rate,
-            "foot_rise_ratio": ratio,
-        }
+        out |= options.json_keys()
         print(json.dumps({**out, "episodes": rows}))
         return
-    rate = (
-        "" if math.isinf(args.touchdown_rate) else f", touchdown rate {args.touchdown_rate:g} m/s"
-    )
-    print(
-        f"landing options: stance reference {'on' if args.stance_reference else 'off'}{rate}; "
-        f"foot rise ratio {ratio:g}"
-    )
+    print(f"landing options: {options.describe()}")
     print(
         f"{'terrain':10s} {'h [m]':>6s} {'landing':8s} {'feet':5s} crossed  peak [N]  "
         "unknown [N]  felt err  harder"

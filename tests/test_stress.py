@@ -968,6 +968,7 @@ def test_unknown_steps_options_reach_the_walks(benchmarks_on_path, monkeypatch):
     """benchmarks/bench_unknown_steps.py: the landing options go to every landing but off
     (off stays the walk without landing control), the rise ratio to every walk."""
     import bench_unknown_steps as bench
+    from _pool import LandingOptions
 
     import biped.episodes
 
@@ -980,7 +981,8 @@ def test_unknown_steps_options_reach_the_walks(benchmarks_on_path, monkeypatch):
     monkeypatch.setattr(biped.episodes, "run_course", fake_course)
     for landing in ("pi", "off"):
         with pytest.raises(RuntimeError, match="stop here"):
-            bench.episode(("step-up", 0.04, landing, "pcfs", 1.1, None, (True, 0.1, 0.0)))
+            options = LandingOptions(True, 0.1, 0.0)
+            bench.episode(("step-up", 0.04, landing, "pcfs", 1.1, None, options))
     (pi, pi_ratio, d), (off, off_ratio, _) = seen
     assert (pi.mode, pi.stance_reference, pi.touchdown_rate, pi_ratio, d) == (
         "pi",
@@ -1001,6 +1003,7 @@ def test_fall_modes_options_reach_the_walk(benchmarks_on_path, monkeypatch):
     """benchmarks/bench_fall_modes.py: the landing options go to the walk's landing and the
     rise ratio to its gait, as in ``biped stress``."""
     import bench_fall_modes as bench
+    from _pool import LandingOptions
 
     import biped.episodes
 
@@ -1012,7 +1015,7 @@ def test_fall_modes_options_reach_the_walk(benchmarks_on_path, monkeypatch):
 
     monkeypatch.setattr(biped.episodes, "run_walk", fake_walk)
     with pytest.raises(RuntimeError, match="stop here"):
-        bench.episode(("random-steps", 0.04, 3, "pi", 8.0, 60.0, (True, 0.1, 0.0)))
+        bench.episode(("random-steps", 0.04, 3, "pi", 8.0, 60.0, LandingOptions(True, 0.1, 0.0)))
     ((landing, ratio, seed),) = seen
     assert (landing.mode, landing.stance_reference, landing.touchdown_rate) == ("pi", True, 0.1)
     assert (ratio, seed) == (0.0, 3)
