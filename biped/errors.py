@@ -21,6 +21,11 @@ class ModelNotFoundError(BipedError, FileNotFoundError):
         self.searched = tuple(searched)
         super().__init__(f"{what} not found (looked in: {', '.join(self.searched) or 'nowhere'})")
 
+    def __reduce__(self) -> tuple[type, tuple[object, ...]]:
+        # Rebuilt from the constructor's arguments: the error comes back whole from a
+        # worker process (the default pickling passes the message as ``what`` alone).
+        return type(self), (self.what, self.searched)
+
     def __str__(self) -> str:
         return self.args[0]
 
@@ -32,6 +37,9 @@ class FrameNotFoundError(BipedError, KeyError):
         self.name = name
         self.frames = tuple(sorted(frames))
         super().__init__(name)
+
+    def __reduce__(self) -> tuple[type, tuple[object, ...]]:
+        return type(self), (self.name, self.frames)
 
     def __str__(self) -> str:
         return f"frame {self.name!r} not found; frames: {', '.join(self.frames)}"

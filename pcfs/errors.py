@@ -43,6 +43,11 @@ class InvalidParameterError(PcfsError, ValueError):
         self.requirement = requirement
         super().__init__(f"invalid {name}: {value!r} (must be {requirement})")
 
+    def __reduce__(self) -> tuple[type, tuple[object, ...]]:
+        # Rebuilt from the constructor's arguments, not from ``args`` (the message), so
+        # that the error comes back whole from a worker process.
+        return type(self), (self.name, self.value, self.requirement)
+
 
 class OutputPathError(PcfsError, ValueError):
     """An output file or folder that cannot be written where it was asked for.
@@ -59,6 +64,9 @@ class OutputPathError(PcfsError, ValueError):
         self.reason = reason
         super().__init__(f"{option} {path}: {reason}")
 
+    def __reduce__(self) -> tuple[type, tuple[object, ...]]:
+        return type(self), (self.option, self.path, self.reason)
+
 
 class UnknownControllerError(PcfsError, KeyError):
     """A controller name that is not registered; the message lists the known names."""
@@ -67,6 +75,9 @@ class UnknownControllerError(PcfsError, KeyError):
         self.name = name
         self.known = tuple(sorted(known))
         super().__init__(name)
+
+    def __reduce__(self) -> tuple[type, tuple[object, ...]]:
+        return type(self), (self.name, self.known)
 
     def __str__(self) -> str:
         return f"unknown controller {self.name!r} (known: {', '.join(self.known)})"
