@@ -174,8 +174,13 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     )
     parts = terrain_parts(args.terrain)
     rate = math.inf if args.touchdown_rate is None else args.touchdown_rate
+    options = {} if args.contact_force is None else {"contact_force": args.contact_force}
+    if options and args.landing == "off":
+        raise BipedError(
+            f"--contact-force {args.contact_force:g} needs a landing that plans (not off)"
+        )
     landing = LandingParams(
-        mode=args.landing, stance_reference=args.stance_reference, touchdown_rate=rate
+        mode=args.landing, stance_reference=args.stance_reference, touchdown_rate=rate, **options
     )
     gait = (
         GaitParams()
@@ -229,6 +234,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         "com_observer": observer,
         "stance_reference": args.stance_reference,
         "touchdown_rate_m_per_s": None if math.isinf(rate) else rate,
+        "contact_force_N": None if args.landing == "off" else landing.contact_force,
         "foot_rise_ratio": gait.foot_rise_ratio,
         **result.metrics(),
         "versions": versions(),
@@ -346,6 +352,13 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="RATE",
         help="after touchdown the swing foot's planned height comes down at most this fast "
         "(LandingParams.touchdown_rate; default: as planned) [m/s]",
+    )
+    p.add_argument(
+        "--contact-force",
+        type=float,
+        metavar="F",
+        help="the force a landing foot holds after touchdown, before the weight comes; it "
+        "has found the ground at 20 N under it (LandingParams.contact_force; default 60) [N]",
     )
     p.add_argument(
         "--foot-rise-ratio",

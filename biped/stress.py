@@ -116,12 +116,14 @@ class Condition:
     stance_reference: bool = False
     touchdown_rate: float | None = None  # LandingParams.touchdown_rate [m/s]; None: inf
     foot_rise_ratio: float | None = None  # GaitParams.foot_rise_ratio [-]; None: its default
+    contact_force: float | None = None  # LandingParams.contact_force [N]; None: its default
 
     def key(self) -> str:
         """A stable text key (floats by ``repr``, so a JSON round trip keeps it).
 
         A condition on the terrain's default run, count and gap, the kinematic CoM, no
-        stance reference, no touchdown rate and the default gait keeps the key it had
+        stance reference, no touchdown rate, the default contact force and the default gait
+        keeps the key it had
         before they were campaign options, so older results files resume.
         """
         key = (
@@ -142,6 +144,8 @@ class Condition:
             key += f";touchdown_rate_m_per_s={float(self.touchdown_rate)!r}"
         if self.foot_rise_ratio is not None:
             key += f";foot_rise_ratio={float(self.foot_rise_ratio)!r}"
+        if self.contact_force is not None:
+            key += f";contact_force_N={float(self.contact_force)!r}"
         return key
 
     def fields(self) -> dict[str, object]:
@@ -163,6 +167,7 @@ class Condition:
             "foot_rise_ratio": (
                 None if self.foot_rise_ratio is None else float(self.foot_rise_ratio)
             ),
+            "contact_force_N": None if self.contact_force is None else float(self.contact_force),
         }
 
     @classmethod
@@ -186,6 +191,9 @@ class Condition:
             ),
             foot_rise_ratio=(
                 None if row.get("foot_rise_ratio") is None else float(row["foot_rise_ratio"])
+            ),
+            contact_force=(
+                None if row.get("contact_force_N") is None else float(row["contact_force_N"])
             ),
         )
 
@@ -246,6 +254,8 @@ class CampaignSpec:
     touchdown_rate: float | None = None
     # GaitParams.foot_rise_ratio of every walk, off's too [-]; None: the gait's default
     foot_rise_ratio: float | None = None
+    # LandingParams.contact_force for the landings that plan [N]; None: its default
+    contact_force: float | None = None
 
     def __post_init__(self) -> None:
         from biped.terrain import (
@@ -322,6 +332,16 @@ class CampaignSpec:
                     "touchdown_rate [m/s]", rate, "left out when every landing is off"
                 )
             set_(self, "touchdown_rate", None if math.isinf(rate) else float(rate))
+        if self.contact_force is not None:
+            from walking.landing import LandingParams
+
+            if set(self.landings) == {"off"}:
+                raise InvalidParameterError(
+                    "contact_force [N]", self.contact_force, "left out when every landing is off"
+                )
+            force = float(LandingParams(contact_force=self.contact_force).contact_force)
+            # The default given keeps the default's key (older results files resume).
+            set_(self, "contact_force", None if force == LandingParams().contact_force else force)
         if self.foot_rise_ratio is not None:
             # GaitParams' own check; imported only when the option is given (walking
             # imports placo, which a default campaign's spec does without).
@@ -336,7 +356,8 @@ class CampaignSpec:
 
         ``run`` goes to the terrains that have one (:data:`biped.terrain.DEFAULT_RUNS`),
         ``count`` to the stairs, ``gap`` to the combinations, ``stance_reference`` and
-        ``touchdown_rate`` to the landings that plan (not ``off``, which stays the walk
+        ``touchdown_rate`` and ``contact_force`` to the landings that plan (not ``off``, which
+        stays the walk
         without landing control), ``foot_rise_ratio`` to every walk;
         without ``com_observers``, each feet's CoM source
         (:func:`biped.model.default_com_observer`).
@@ -355,6 +376,7 @@ class CampaignSpec:
                 stance_reference=self.stance_reference and cell[2] != "off",
                 touchdown_rate=self.touchdown_rate if cell[2] != "off" else None,
                 foot_rise_ratio=self.foot_rise_ratio,
+                contact_force=self.contact_force if cell[2] != "off" else None,
             )
             for cell in grid
             for observer in (
@@ -411,10 +433,12 @@ def run_episode(condition: Condition, seed: int, duration: float | None) -> Epis
     from walking.landing import LandingParams
 
     rate = math.inf if condition.touchdown_rate is None else condition.touchdown_rate
+    options = {} if condition.contact_force is None else {"contact_force": condition.contact_force}
     landing = LandingParams(
         mode=condition.landing,
         stance_reference=condition.stance_reference,
         touchdown_rate=rate,
+        **options,
     )
     result = run_course(
         condition.terrain,
@@ -779,6 +803,7 @@ def _sort_key(c: Condition) -> tuple:
         c.stance_reference,
         -1.0 if c.touchdown_rate is None else c.touchdown_rate,
         -1.0 if c.foot_rise_ratio is None else c.foot_rise_ratio,
+        -1.0 if c.contact_force is None else c.contact_force,
         c.feet,
         c.noise,
         c.com_observer,
@@ -820,6 +845,8 @@ def _landing_label(entry: Mapping[str, Any]) -> str:
     label = entry["landing"] + (" + stance reference" if entry.get("stance_reference") else "")
     if entry.get("touchdown_rate_m_per_s") is not None:
         label += f" + touchdown rate {entry['touchdown_rate_m_per_s']:g} m/s"
+    if entry.get("contact_force_N") is not None:
+        label += f" + contact force {entry['contact_force_N']:g} N"
     return label
 
 
@@ -1298,6 +1325,14 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
         "foot_rise_ratio; default 0.2), for every walk",
     )
     p.add_argument(
+        "--contact-force",
+        type=float,
+        metavar="F",
+        help="the force a landing foot holds after touchdown, before the weight comes; it has "
+        "found the ground at 20 N under it (LandingParams.contact_force; default 60), for "
+        "every landing but off [N]",
+    )
+    p.add_argument(
         "--com-observer",
         type=_name_list,
         help="the stabilizer's CoM, comma-separated: kinematic (leg odometry) or zmp (a LIPM "
@@ -1330,6 +1365,7 @@ def cmd_stress(args: argparse.Namespace) -> int:
         stance_reference=args.stance_reference,
         touchdown_rate=args.touchdown_rate,
         foot_rise_ratio=args.foot_rise_ratio,
+        contact_force=args.contact_force,
         com_observers=None if args.com_observer is None else tuple(args.com_observer),
     )
     check_output_dir("--out", args.out)

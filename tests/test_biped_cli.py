@@ -275,6 +275,26 @@ def test_walk_touchdown_rate(capsys):
         assert "touchdown_rate [m/s]: " in line and "Traceback" not in line
 
 
+def test_walk_contact_force(capsys):
+    """``--contact-force`` reaches the JSON (``contact_force_N``: LandingParams' 60 N
+    without it, null with ``--landing off``); one that is not above the 20 N convergence
+    tolerance, or one with ``--landing off``, is one line naming it, exit 2."""
+    argv = ["walk", "--duration", "0.3", "--json"]
+    assert main(argv) == 0
+    assert json.loads(capsys.readouterr().out)["contact_force_N"] == 60.0
+    assert main([*argv, "--contact-force", "50"]) == 0
+    assert json.loads(capsys.readouterr().out)["contact_force_N"] == 50.0
+    assert main([*argv, "--landing", "off"]) == 0
+    assert json.loads(capsys.readouterr().out)["contact_force_N"] is None
+    for bad, fragment in (
+        (["--contact-force", "20"], "contact_force [N]: 20.0 (must be > converge_tolerance"),
+        (["--contact-force", "50", "--landing", "off"], "--contact-force 50 needs a landing"),
+    ):
+        assert main([*argv, *bad]) == 2
+        (line,) = capsys.readouterr().err.strip().splitlines()
+        assert fragment in line and "Traceback" not in line
+
+
 def test_walk_foot_rise_ratio(capsys):
     """``--foot-rise-ratio`` reaches the JSON (``foot_rise_ratio``, the gait's 0.2 without
     it); one outside [0, 1) is one line naming it, exit 2."""

@@ -34,6 +34,7 @@ from biped.stress import (
     summarize,
     wilson_interval,
 )
+from biped.stress import _landing_label as landing_label
 from pcfs.errors import InvalidParameterError
 from walking import WALKING_OBSERVER_GAINS
 
@@ -233,6 +234,23 @@ def test_touchdown_rate_keys_and_conditions():
     assert unlimited.touchdown_rate is None and "touchdown" not in unlimited.key()
 
 
+def test_contact_force_keys_and_conditions():
+    """``contact_force`` goes to the landings that plan, in the key and the fields; the
+    default given, or none, keeps the old key; ``off`` keeps its key."""
+    spec = CampaignSpec(heights=(0.04,), landings=("pi", "off"), contact_force=50)
+    pi, off = spec.conditions()
+    assert (pi.contact_force, off.contact_force) == (50.0, None)
+    assert pi.key().endswith(";contact_force_N=50.0") and "contact" not in off.key()
+    assert Condition.from_fields(json.loads(json.dumps(pi.fields()))) == pi
+    (default,) = CampaignSpec(heights=(0.04,)).conditions()
+    assert default.contact_force is None and "contact" not in default.key()
+    (given,) = CampaignSpec(heights=(0.04,), contact_force=60.0).conditions()
+    assert given == default  # LandingParams' default given keeps the default's key
+    legacy = {"terrain": "random-steps", "height_m": 0.04, "landing": "pi", "feet": "pcfs"}
+    assert Condition.from_fields({**legacy, "noise": 0.0}).contact_force is None
+    assert landing_label(pi.fields()) == "pi + contact force 50 N"
+
+
 def test_foot_rise_ratio_keys_and_conditions():
     """``foot_rise_ratio`` goes to every walk, ``off``'s too (the same gait on both sides of
     the comparison), in the key and the fields; without it the old key."""
@@ -258,6 +276,12 @@ def test_foot_rise_ratio_keys_and_conditions():
         ({"touchdown_rate": 0.0}, "touchdown_rate [m/s]: 0.0 (must be > 0 (inf: not limited))"),
         ({"touchdown_rate": float("nan")}, "touchdown_rate [m/s]: nan"),
         ({"touchdown_rate": 0.1, "landings": ("off",)}, "touchdown_rate [m/s]: 0.1"),
+        ({"contact_force": 0.0}, "contact_force: 0.0 (must be > 0)"),
+        ({"contact_force": 15.0}, "contact_force [N]: 15.0 (must be > converge_tolerance (20 N))"),
+        (
+            {"contact_force": 50.0, "landings": ("off",)},
+            "contact_force [N]: 50.0 (must be left out",
+        ),
         ({"gap": 0.5}, "gap [m]: 0.5 (must be left out: only combined terrains"),
         ({"gap": -1.0, "terrains": ("step-up+stairs",)}, "gap [m]: -1.0 (must be in [0, 10])"),
         ({"gap": float("nan"), "terrains": ("step-up+stairs",)}, "gap [m]: nan"),
@@ -294,13 +318,14 @@ def test_run_episode_passes_the_run_on(monkeypatch):
     import biped.episodes
     from biped.stress import run_episode
 
-    calls, observers, landings, gaps, rates, ratios = [], [], [], [], [], []
+    calls, observers, landings, gaps, rates, ratios, forces = [], [], [], [], [], [], []
 
     def fake_course(terrain, height, seed, **kwargs):
         calls.append((terrain, height, seed, kwargs["run"], kwargs["count"]))
         ratios.append(kwargs["gait"].foot_rise_ratio)
         landings.append((kwargs["landing"].mode, kwargs["landing"].stance_reference))
         rates.append(kwargs["landing"].touchdown_rate)
+        forces.append(kwargs["landing"].contact_force)
         gaps.append(kwargs["gap"])
         observers.append(kwargs["stabilizer"].com_observer)
         raise RuntimeError("stop here")
@@ -323,6 +348,9 @@ def test_run_episode_passes_the_run_on(monkeypatch):
     with pytest.raises(RuntimeError, match="stop here"):
         run_episode(Condition("flat", 0.0, "pi", "pcfs", 0.0, touchdown_rate=0.1), 1, None)
     assert rates[-1] == 0.1
+    with pytest.raises(RuntimeError, match="stop here"):
+        run_episode(Condition("flat", 0.0, "pi", "pcfs", 0.0, contact_force=50.0), 1, None)
+    assert set(forces[:-1]) == {60.0} and forces[-1] == 50.0  # LandingParams' default, then 50
     with pytest.raises(RuntimeError, match="stop here"):
         run_episode(Condition("flat", 0.0, "off", "pcfs", 0.0, foot_rise_ratio=0.0), 1, None)
     assert set(ratios[:-1]) == {0.2} and ratios[-1] == 0.0  # the gait's default, then 0
@@ -752,6 +780,8 @@ def test_cli_human_table(tmp_path, capsys, scheduler):
         (["--terrain", "step-up+stairs", "--gap", "11"], "gap [m]: 11.0"),
         (["--landing", "off", "--stance-reference"], "stance_reference: True"),
         (["--touchdown-rate", "-1"], "touchdown_rate [m/s]: -1.0"),
+        (["--contact-force", "10"], "contact_force [N]: 10.0"),
+        (["--landing", "off", "--contact-force", "50"], "contact_force [N]: 50.0"),
         (["--foot-rise-ratio", "-0.5"], "foot_rise_ratio: -0.5"),
     ],
 )

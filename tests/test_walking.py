@@ -289,6 +289,10 @@ def test_landing_params_name_the_bad_value():
     with pytest.raises(InvalidParameterError, match="touchdown_rate .m/s.: 0.1 .must be inf"):
         LandingParams(mode="off", touchdown_rate=0.1)
     assert LandingParams(mode="off").touchdown_rate == math.inf
+    # A found ground is a load of contact_force - converge_tolerance: it must be above 0.
+    with pytest.raises(InvalidParameterError, match=r"contact_force \[N\]: 20.0 .must be >"):
+        LandingParams(contact_force=20.0)
+    assert LandingParams(contact_force=20.5, converge_tolerance=20.0).contact_force == 20.5
 
 
 def _press_on_a_spring(params: LandingParams, v: float, n: int) -> tuple[np.ndarray, float]:

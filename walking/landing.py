@@ -165,6 +165,14 @@ class LandingParams:
             "roll_weight",
         ):
             check_positive(name, getattr(self, name))
+        if not self.contact_force > self.converge_tolerance:
+            # A foot has found the ground at contact_force - converge_tolerance: at zero or
+            # below, any touch (or none) would count.
+            raise InvalidParameterError(
+                "contact_force [N]",
+                self.contact_force,
+                f"> converge_tolerance ({self.converge_tolerance:g} N)",
+            )
         rate = self.touchdown_rate
         if isinstance(rate, bool) or not isinstance(rate, numbers.Real) or not rate > 0:
             raise InvalidParameterError("touchdown_rate [m/s]", rate, "> 0 (inf: not limited)")
