@@ -261,51 +261,49 @@ def test_walk_combined_terrain_keys(capsys):
     assert json.loads(capsys.readouterr().out)["stance_reference"] is True
 
 
+def _short_walk(capsys, *options: str) -> dict:
+    """The JSON of a 0.3 s ``biped walk`` with ``options``."""
+    assert main(["walk", "--duration", "0.3", "--json", *options]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def _refused_walk(capsys, *options: str) -> str:
+    """The one line of a ``biped walk`` with ``options`` that exits 2 (no traceback)."""
+    assert main(["walk", "--duration", "0.3", "--json", *options]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert "Traceback" not in line
+    return line
+
+
 def test_walk_touchdown_rate(capsys):
     """``--touchdown-rate`` reaches the JSON (``touchdown_rate_m_per_s``, null without it);
     a rate that is not > 0, or one with ``--landing off``, is one line naming it, exit 2."""
-    argv = ["walk", "--duration", "0.3", "--json"]
-    assert main(argv) == 0
-    assert json.loads(capsys.readouterr().out)["touchdown_rate_m_per_s"] is None
-    assert main([*argv, "--touchdown-rate", "0.1"]) == 0
-    assert json.loads(capsys.readouterr().out)["touchdown_rate_m_per_s"] == 0.1
+    assert _short_walk(capsys)["touchdown_rate_m_per_s"] is None
+    assert _short_walk(capsys, "--touchdown-rate", "0.1")["touchdown_rate_m_per_s"] == 0.1
     for bad in (["--touchdown-rate", "0"], ["--touchdown-rate", "0.1", "--landing", "off"]):
-        assert main([*argv, *bad]) == 2
-        (line,) = capsys.readouterr().err.strip().splitlines()
-        assert "touchdown_rate [m/s]: " in line and "Traceback" not in line
+        assert "touchdown_rate [m/s]: " in _refused_walk(capsys, *bad)
 
 
 def test_walk_contact_force(capsys):
     """``--contact-force`` reaches the JSON (``contact_force_N``: LandingParams' 60 N
     without it, null with ``--landing off``); one that is not above the 20 N convergence
     tolerance, or one with ``--landing off``, is one line naming it, exit 2."""
-    argv = ["walk", "--duration", "0.3", "--json"]
-    assert main(argv) == 0
-    assert json.loads(capsys.readouterr().out)["contact_force_N"] == 60.0
-    assert main([*argv, "--contact-force", "50"]) == 0
-    assert json.loads(capsys.readouterr().out)["contact_force_N"] == 50.0
-    assert main([*argv, "--landing", "off"]) == 0
-    assert json.loads(capsys.readouterr().out)["contact_force_N"] is None
-    for bad, fragment in (
-        (["--contact-force", "20"], "contact_force [N]: 20.0 (must be > converge_tolerance"),
-        (["--contact-force", "50", "--landing", "off"], "--contact-force 50 needs a landing"),
-    ):
-        assert main([*argv, *bad]) == 2
-        (line,) = capsys.readouterr().err.strip().splitlines()
-        assert fragment in line and "Traceback" not in line
+    assert _short_walk(capsys)["contact_force_N"] == 60.0
+    assert _short_walk(capsys, "--contact-force", "50")["contact_force_N"] == 50.0
+    assert _short_walk(capsys, "--landing", "off")["contact_force_N"] is None
+    line = _refused_walk(capsys, "--contact-force", "20")
+    assert "contact_force [N]: 20.0 (must be > converge_tolerance (20 N))" in line
+    line = _refused_walk(capsys, "--contact-force", "50", "--landing", "off")
+    assert "--contact-force 50 needs a landing" in line
 
 
 def test_walk_foot_rise_ratio(capsys):
     """``--foot-rise-ratio`` reaches the JSON (``foot_rise_ratio``, the gait's 0.2 without
     it); one outside [0, 1) is one line naming it, exit 2."""
-    argv = ["walk", "--duration", "0.3", "--json"]
-    assert main(argv) == 0
-    assert json.loads(capsys.readouterr().out)["foot_rise_ratio"] == 0.2
-    assert main([*argv, "--foot-rise-ratio", "0"]) == 0
-    assert json.loads(capsys.readouterr().out)["foot_rise_ratio"] == 0.0
-    assert main([*argv, "--foot-rise-ratio", "1"]) == 2
-    (line,) = capsys.readouterr().err.strip().splitlines()
-    assert "foot_rise_ratio: 1.0 (must be in [0, 1))" in line and "Traceback" not in line
+    assert _short_walk(capsys)["foot_rise_ratio"] == 0.2
+    assert _short_walk(capsys, "--foot-rise-ratio", "0")["foot_rise_ratio"] == 0.0
+    line = _refused_walk(capsys, "--foot-rise-ratio", "1")
+    assert "foot_rise_ratio: 1.0 (must be in [0, 1))" in line
 
 
 def test_walk_foot_rise_ratio_reaches_the_walk(monkeypatch):
