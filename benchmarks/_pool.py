@@ -31,14 +31,17 @@ class LandingOptions(NamedTuple):
     stance_reference: bool  # LandingParams.stance_reference
     touchdown_rate: float  # LandingParams.touchdown_rate [m/s]; inf: unlimited
     foot_rise_ratio: float  # GaitParams.foot_rise_ratio [-]
+    contact_force: float | None = None  # LandingParams.contact_force [N]; None: its default
 
     def json_keys(self) -> dict[str, object]:
-        """The keys a benchmark's JSON summary gives them (an unlimited rate as null)."""
+        """The keys a benchmark's JSON summary gives them (an unlimited rate, and the
+        default contact force, as null)."""
         rate = None if math.isinf(self.touchdown_rate) else self.touchdown_rate
         return {
             "stance_reference": self.stance_reference,
             "touchdown_rate_m_per_s": rate,
             "foot_rise_ratio": self.foot_rise_ratio,
+            "contact_force_N": self.contact_force,
         }
 
     def describe(self) -> str:
@@ -49,6 +52,8 @@ class LandingOptions(NamedTuple):
             if math.isinf(self.touchdown_rate)
             else f", touchdown rate {self.touchdown_rate:g} m/s"
         )
+        if self.contact_force is not None:
+            rate += f", contact force {self.contact_force:g} N"
         reference = "on" if self.stance_reference else "off"
         return f"stance reference {reference}{rate}; foot rise ratio {self.foot_rise_ratio:g}"
 
@@ -56,7 +61,8 @@ class LandingOptions(NamedTuple):
 def add_landing_options(parser: argparse.ArgumentParser) -> None:
     """Add the landing options of ``biped stress`` to ``parser``.
 
-    ``--stance-reference`` and ``--touchdown-rate`` [m/s] (``LandingParams``) and
+    ``--stance-reference``, ``--touchdown-rate`` [m/s] and ``--contact-force`` [N]
+    (``LandingParams``) and
     ``--foot-rise-ratio`` (``GaitParams``); read them back with
     :func:`check_landing_options`.
     """
@@ -73,6 +79,12 @@ def add_landing_options(parser: argparse.ArgumentParser) -> None:
         default=math.inf,
         metavar="RATE",
         help="LandingParams.touchdown_rate, for every landing but off [m/s]",
+    )
+    parser.add_argument(
+        "--contact-force",
+        type=float,
+        metavar="F",
+        help="LandingParams.contact_force, for every landing but off (default 60) [N]",
     )
     parser.add_argument(
         "--foot-rise-ratio",
@@ -95,21 +107,34 @@ def check_landing_options(
 
     Returns:
         The :class:`LandingOptions`; exits with code 2
-        on a rate that is not > 0, a ratio outside [0, 1), or a landing option when
-        ``off`` is the only landing.
+        on a rate that is not > 0, a ratio outside [0, 1), a contact force that
+        ``LandingParams`` refuses, or a landing option when ``off`` is the only landing.
     """
+    from pcfs.errors import InvalidParameterError
+    from walking.landing import LandingParams
+
     if not args.touchdown_rate > 0.0:
         parser.error(f"--touchdown-rate must be > 0, got {args.touchdown_rate}")
     ratio = args.foot_rise_ratio
     if not 0.0 <= ratio < 1.0:
         parser.error(f"--foot-rise-ratio must be in [0, 1), got {ratio}")
-    if set(landings) == {"off"} and (args.stance_reference or not math.isinf(args.touchdown_rate)):
+    force = args.contact_force
+    if force is not None:
+        try:
+            LandingParams(contact_force=force)
+        except InvalidParameterError as error:
+            parser.error(f"--contact-force: {error}")
+    options_given = args.stance_reference or not math.isinf(args.touchdown_rate)
+    if set(landings) == {"off"} and (options_given or force is not None):
         parser.error(
-            "--stance-reference and --touchdown-rate need a landing other than off, got "
-            f"--landing {','.join(landings)} with --stance-reference {args.stance_reference}, "
-            f"--touchdown-rate {args.touchdown_rate}"
+            "--stance-reference, --touchdown-rate and --contact-force need a landing other "
+            f"than off, got --landing {','.join(landings)} with --stance-reference "
+            f"{args.stance_reference}, --touchdown-rate {args.touchdown_rate}, "
+            f"--contact-force {force}"
         )
-    return LandingOptions(args.stance_reference, args.touchdown_rate, ratio)
+    return LandingOptions(
+        args.stance_reference, args.touchdown_rate, ratio, None if force is None else float(force)
+    )
 
 
 def walk_params(landing: str, options: LandingOptions) -> tuple:
@@ -120,10 +145,16 @@ def walk_params(landing: str, options: LandingOptions) -> tuple:
     from walking.landing import LandingParams
 
     plans = landing != "off"
+    force = (
+        {}
+        if options.contact_force is None or not plans
+        else {"contact_force": options.contact_force}
+    )
     params = LandingParams(
         mode=landing,
         stance_reference=options.stance_reference and plans,
         touchdown_rate=options.touchdown_rate if plans else math.inf,
+        **force,
     )
     return params, GaitParams(foot_rise_ratio=options.foot_rise_ratio)
 

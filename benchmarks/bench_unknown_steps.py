@@ -11,13 +11,13 @@ landing was harder than every landing on predicted ground (``harder``; the sorti
     python benchmarks/bench_unknown_steps.py [--terrain step-up,step-down]
         [--heights 0.04] [--landing pi,off] [--feet pcfs] [--positions 8] [--workers 2]
         [--com-observer kinematic|zmp] [--stance-reference] [--touchdown-rate 0.1]
-        [--foot-rise-ratio 0] [--json]
+        [--foot-rise-ratio 0] [--contact-force 50] [--json]
 
 Each foot walks with its default CoM source (the spring-ZMP observer on PCFS feet, the
 leg kinematics on rigid ones; :data:`biped.model.DEFAULT_COM_OBSERVERS`) unless
-``--com-observer`` names one for all. ``--stance-reference`` and ``--touchdown-rate``
-[m/s] go to every landing but ``off`` (``LandingParams``), ``--foot-rise-ratio`` to every
-walk (``GaitParams``, ``off``'s too).
+``--com-observer`` names one for all. ``--stance-reference``, ``--touchdown-rate``
+[m/s] and ``--contact-force`` [N] go to every landing but ``off`` (``LandingParams``),
+``--foot-rise-ratio`` to every walk (``GaitParams``, ``off``'s too).
 """
 
 from __future__ import annotations

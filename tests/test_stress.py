@@ -1027,6 +1027,14 @@ def test_unknown_steps_options_reach_the_walks(benchmarks_on_path, monkeypatch):
         math.inf,
         0.0,
     )
+    assert pi.contact_force == off.contact_force == 60.0  # LandingParams' default
+    seen.clear()
+    for landing in ("pi", "off"):
+        with pytest.raises(RuntimeError, match="stop here"):
+            options = LandingOptions(True, 0.1, 0.0, 50.0)
+            bench.episode(("step-up", 0.04, landing, "pcfs", 1.1, None, options))
+    (pi, _, _), (off, _, _) = seen
+    assert (pi.contact_force, off.contact_force) == (50.0, 60.0)  # off plans no landing
 
 
 def test_fall_modes_options_reach_the_walk(benchmarks_on_path, monkeypatch):
@@ -1054,12 +1062,13 @@ def test_fall_modes_options_reach_the_walk(benchmarks_on_path, monkeypatch):
 @pytest.mark.parametrize(
     "argv, options, rate",
     [
-        ([], (False, math.inf, 0.2), None),
+        ([], (False, math.inf, 0.2, None), None),
         (
             ["--stance-reference", "--touchdown-rate", "0.1", "--foot-rise-ratio", "0"],
-            (True, 0.1, 0.0),
+            (True, 0.1, 0.0, None),
             0.1,
         ),
+        (["--contact-force", "50"], (False, math.inf, 0.2, 50.0), None),
     ],
 )
 def test_fall_modes_main_passes_the_options(
@@ -1084,6 +1093,7 @@ def test_fall_modes_main_passes_the_options(
     assert [t[2] for t in tasks_seen] == [0, 1] and {t[-1] for t in tasks_seen} == {options}
     assert (summary["stance_reference"], summary["foot_rise_ratio"]) == (options[0], options[2])
     assert summary["touchdown_rate_m_per_s"] == rate and summary["crossed"] == 2
+    assert summary["contact_force_N"] == options[3]
 
 
 @pytest.mark.parametrize("script", ["bench_unknown_steps", "bench_fall_modes"])
@@ -1094,6 +1104,8 @@ def test_fall_modes_main_passes_the_options(
         (["--touchdown-rate", "0"], "--touchdown-rate must be > 0, got 0.0"),
         (["--landing", "off", "--stance-reference"], "need a landing other than off"),
         (["--landing", "off", "--touchdown-rate", "0.1"], "--touchdown-rate 0.1"),
+        (["--contact-force", "10"], "--contact-force: invalid contact_force [N]: 10.0"),
+        (["--landing", "off", "--contact-force", "50"], "--contact-force 50.0"),
     ],
 )
 def test_landing_options_bad_values_exit_2(
