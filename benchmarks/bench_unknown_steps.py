@@ -97,6 +97,7 @@ def episode(args: tuple) -> dict:
         if math.isinf(params.touchdown_rate)
         else params.touchdown_rate,
         "foot_rise_ratio": gait.foot_rise_ratio,
+        "contact_force_N": None if landing == "off" else params.contact_force,
     }
 
 
