@@ -47,15 +47,15 @@ class LandingOptions(NamedTuple):
     def describe(self) -> str:
         """One line for a benchmark's table, e.g. ``stance reference on, touchdown rate
         0.1 m/s; foot rise ratio 0``."""
-        rate = (
+        given = (
             ""
             if math.isinf(self.touchdown_rate)
             else f", touchdown rate {self.touchdown_rate:g} m/s"
         )
         if self.contact_force is not None:
-            rate += f", contact force {self.contact_force:g} N"
+            given += f", contact force {self.contact_force:g} N"
         reference = "on" if self.stance_reference else "off"
-        return f"stance reference {reference}{rate}; foot rise ratio {self.foot_rise_ratio:g}"
+        return f"stance reference {reference}{given}; foot rise ratio {self.foot_rise_ratio:g}"
 
 
 def add_landing_options(parser: argparse.ArgumentParser) -> None:
@@ -145,16 +145,11 @@ def walk_params(landing: str, options: LandingOptions) -> tuple:
     from walking.landing import LandingParams
 
     plans = landing != "off"
-    force = (
-        {}
-        if options.contact_force is None or not plans
-        else {"contact_force": options.contact_force}
-    )
-    params = LandingParams(
-        mode=landing,
+    params = LandingParams.with_options(
+        landing,
         stance_reference=options.stance_reference and plans,
-        touchdown_rate=options.touchdown_rate if plans else math.inf,
-        **force,
+        touchdown_rate=options.touchdown_rate if plans else None,
+        contact_force=options.contact_force if plans else None,
     )
     return params, GaitParams(foot_rise_ratio=options.foot_rise_ratio)
 

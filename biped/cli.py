@@ -173,15 +173,17 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         gap=args.gap,
     )
     parts = terrain_parts(args.terrain)
-    rate = math.inf if args.touchdown_rate is None else args.touchdown_rate
-    options = {} if args.contact_force is None else {"contact_force": args.contact_force}
-    if options and args.landing == "off":
+    if args.contact_force is not None and args.landing == "off":
         raise BipedError(
             f"--contact-force {args.contact_force:g} needs a landing that plans (not off)"
         )
-    landing = LandingParams(
-        mode=args.landing, stance_reference=args.stance_reference, touchdown_rate=rate, **options
+    landing = LandingParams.with_options(
+        args.landing,
+        stance_reference=args.stance_reference,
+        touchdown_rate=args.touchdown_rate,
+        contact_force=args.contact_force,
     )
+    rate = landing.touchdown_rate
     gait = (
         GaitParams()
         if args.foot_rise_ratio is None

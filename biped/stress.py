@@ -432,13 +432,11 @@ def run_episode(condition: Condition, seed: int, duration: float | None) -> Epis
     from walking import DcmStabilizer, GaitParams
     from walking.landing import LandingParams
 
-    rate = math.inf if condition.touchdown_rate is None else condition.touchdown_rate
-    options = {} if condition.contact_force is None else {"contact_force": condition.contact_force}
-    landing = LandingParams(
-        mode=condition.landing,
+    landing = LandingParams.with_options(
+        condition.landing,
         stance_reference=condition.stance_reference,
-        touchdown_rate=rate,
-        **options,
+        touchdown_rate=condition.touchdown_rate,
+        contact_force=condition.contact_force,
     )
     result = run_course(
         condition.terrain,

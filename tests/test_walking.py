@@ -295,6 +295,18 @@ def test_landing_params_name_the_bad_value():
     assert LandingParams(contact_force=20.5, converge_tolerance=20.0).contact_force == 20.5
 
 
+def test_landing_params_with_options_take_none_as_the_default():
+    """``LandingParams.with_options``: an option left at None is the field's default, one
+    given reaches its field, and the fields' own checks still apply."""
+    assert LandingParams.with_options("pid") == LandingParams(mode="pid")
+    given = LandingParams.with_options(
+        "pi", stance_reference=True, touchdown_rate=0.1, contact_force=50.0
+    )
+    assert given == LandingParams(stance_reference=True, touchdown_rate=0.1, contact_force=50.0)
+    with pytest.raises(InvalidParameterError, match="touchdown_rate .m/s.: 0.1 .must be inf"):
+        LandingParams.with_options("off", touchdown_rate=0.1)
+
+
 def _press_on_a_spring(params: LandingParams, v: float, n: int) -> tuple[np.ndarray, float]:
     """A landing whose reference descends at ``v`` [m/s] from 2 cm onto ground at z = 0
     of stiffness 1e5 N/m (F = K max(0, -x2)), before its planned touchdown (F_r = 0):

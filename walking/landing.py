@@ -194,6 +194,30 @@ class LandingParams:
         if not 0.0 < self.start_fraction < 1.0:
             raise InvalidParameterError("landing start fraction", self.start_fraction, "in (0, 1)")
 
+    @classmethod
+    def with_options(
+        cls,
+        mode: str,
+        *,
+        stance_reference: bool = False,
+        touchdown_rate: float | None = None,
+        contact_force: float | None = None,
+    ) -> LandingParams:
+        """The landing of ``mode`` with the command line's landing options.
+
+        Args:
+            mode: One of :data:`LANDING_MODES`.
+            stance_reference: ``stance_reference``.
+            touchdown_rate: ``touchdown_rate`` [m/s]; None: the default (unlimited).
+            contact_force: ``contact_force`` [N]; None: the default.
+        """
+        given = {"touchdown_rate": touchdown_rate, "contact_force": contact_force}
+        return cls(
+            mode=mode,
+            stance_reference=stance_reference,
+            **{name: value for name, value in given.items() if value is not None},
+        )
+
     @property
     def enabled(self) -> bool:
         """Force control, felt heights and waiting are on (every mode but ``off``)."""
