@@ -32,6 +32,18 @@ class LandingOptions(NamedTuple):
     touchdown_rate: float  # LandingParams.touchdown_rate [m/s]; inf: unlimited
     foot_rise_ratio: float  # GaitParams.foot_rise_ratio [-]
     contact_force: float | None = None  # LandingParams.contact_force [N]; None: its default
+    # GaitParams.single_support_duration [s]; None: its default
+    single_support: float | None = None
+
+    def gait(self):
+        """The :class:`walking.GaitParams` of every walk (``off``'s too)."""
+        from walking import GaitParams
+
+        if self.single_support is None:
+            return GaitParams(foot_rise_ratio=self.foot_rise_ratio)
+        return GaitParams(
+            foot_rise_ratio=self.foot_rise_ratio, single_support_duration=self.single_support
+        )
 
     def json_keys(self) -> dict[str, object]:
         """The keys a benchmark's JSON summary gives them (an unlimited rate, and the
@@ -42,6 +54,7 @@ class LandingOptions(NamedTuple):
             "touchdown_rate_m_per_s": rate,
             "foot_rise_ratio": self.foot_rise_ratio,
             "contact_force_N": self.contact_force,
+            "single_support_s": self.gait().single_support_duration,
         }
 
     def describe(self) -> str:
@@ -55,7 +68,10 @@ class LandingOptions(NamedTuple):
         if self.contact_force is not None:
             given += f", contact force {self.contact_force:g} N"
         reference = "on" if self.stance_reference else "off"
-        return f"stance reference {reference}{given}; foot rise ratio {self.foot_rise_ratio:g}"
+        gait = f"foot rise ratio {self.foot_rise_ratio:g}"
+        if self.single_support is not None:
+            gait += f", single support {self.single_support:g} s"
+        return f"stance reference {reference}{given}; {gait}"
 
 
 def add_landing_options(parser: argparse.ArgumentParser) -> None:
@@ -63,7 +79,7 @@ def add_landing_options(parser: argparse.ArgumentParser) -> None:
 
     ``--stance-reference``, ``--touchdown-rate`` [m/s] and ``--contact-force`` [N]
     (``LandingParams``) and
-    ``--foot-rise-ratio`` (``GaitParams``); read them back with
+    ``--foot-rise-ratio`` and ``--single-support`` [s] (``GaitParams``); read them back with
     :func:`check_landing_options`.
     """
     from walking import GaitParams
@@ -93,6 +109,13 @@ def add_landing_options(parser: argparse.ArgumentParser) -> None:
         metavar="R",
         help="GaitParams.foot_rise_ratio, for every walk (default %(default)s)",
     )
+    parser.add_argument(
+        "--single-support",
+        type=float,
+        metavar="T",
+        help="GaitParams.single_support_duration, for every walk (default "
+        f"{GaitParams().single_support_duration}) [s]",
+    )
 
 
 def check_landing_options(
@@ -107,7 +130,8 @@ def check_landing_options(
 
     Returns:
         The :class:`LandingOptions`; exits with code 2
-        on a rate that is not > 0, a ratio outside [0, 1), a contact force that
+        on a rate or single support that is not > 0, a ratio outside [0, 1), a contact
+        force that
         ``LandingParams`` refuses, or a landing option when ``off`` is the only landing.
     """
     from pcfs.errors import InvalidParameterError
@@ -118,6 +142,9 @@ def check_landing_options(
     ratio = args.foot_rise_ratio
     if not 0.0 <= ratio < 1.0:
         parser.error(f"--foot-rise-ratio must be in [0, 1), got {ratio}")
+    single = args.single_support
+    if single is not None and not (math.isfinite(single) and single > 0.0):
+        parser.error(f"--single-support must be > 0, got {single}")
     force = args.contact_force
     if force is not None:
         try:
@@ -133,15 +160,18 @@ def check_landing_options(
             f"--contact-force {force}"
         )
     return LandingOptions(
-        args.stance_reference, args.touchdown_rate, ratio, None if force is None else float(force)
+        args.stance_reference,
+        args.touchdown_rate,
+        ratio,
+        None if force is None else float(force),
+        None if single is None else float(single),
     )
 
 
 def walk_params(landing: str, options: LandingOptions) -> tuple:
     """``(LandingParams, GaitParams)`` of a walk with ``landing`` and the options of
     :func:`check_landing_options`: the landing options go to every landing but ``off``
-    (which stays the walk without landing control), the rise ratio to every walk."""
-    from walking import GaitParams
+    (which stays the walk without landing control), the gait's options to every walk."""
     from walking.landing import LandingParams
 
     plans = landing != "off"
@@ -151,7 +181,7 @@ def walk_params(landing: str, options: LandingOptions) -> tuple:
         touchdown_rate=options.touchdown_rate if plans else None,
         contact_force=options.contact_force if plans else None,
     )
-    return params, GaitParams(foot_rise_ratio=options.foot_rise_ratio)
+    return params, options.gait()
 
 
 def check_counts(parser: argparse.ArgumentParser, args: argparse.Namespace, *names: str) -> None:

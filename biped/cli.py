@@ -184,10 +184,9 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         contact_force=args.contact_force,
     )
     rate = landing.touchdown_rate
-    gait = (
-        GaitParams()
-        if args.foot_rise_ratio is None
-        else GaitParams(foot_rise_ratio=args.foot_rise_ratio)
+    gait = GaitParams(
+        **({} if args.foot_rise_ratio is None else {"foot_rise_ratio": args.foot_rise_ratio}),
+        **({} if args.single_support is None else {"single_support_duration": args.single_support}),
     )
     if not args.duration > 0:
         raise BipedError(f"--duration must be > 0, got {args.duration}")
@@ -238,6 +237,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         "touchdown_rate_m_per_s": None if math.isinf(rate) else rate,
         "contact_force_N": None if args.landing == "off" else landing.contact_force,
         "foot_rise_ratio": gait.foot_rise_ratio,
+        "single_support_s": gait.single_support_duration,
         **result.metrics(),
         "versions": versions(),
     }
@@ -368,6 +368,13 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="R",
         help="share of the swing the foot spends at its apex, in [0, 1) (GaitParams."
         "foot_rise_ratio; default 0.2); 0: the descent takes the whole second half",
+    )
+    p.add_argument(
+        "--single-support",
+        type=float,
+        metavar="T",
+        help="duration of a single support (GaitParams.single_support_duration; default "
+        "0.4); the double support stays a quarter of it, the step vx times both [s]",
     )
     p.add_argument("--feet", default="pcfs", help="pcfs (spring toes) or rigid")
     p.add_argument(

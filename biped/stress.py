@@ -35,12 +35,15 @@ import time
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any, NamedTuple
+from typing import IO, TYPE_CHECKING, Any, NamedTuple
 
 from biped.errors import BipedError
 from biped.provenance import versions
 from pcfs.clitools import EXIT_USAGE, UsageParser, check_output_dir, json_ready
 from pcfs.errors import InvalidParameterError, PcfsError, check_at_most, check_finite
+
+if TYPE_CHECKING:
+    from walking import GaitParams
 
 __all__ = [
     "COURSE_FIELDS",
@@ -117,6 +120,8 @@ class Condition:
     touchdown_rate: float | None = None  # LandingParams.touchdown_rate [m/s]; None: inf
     foot_rise_ratio: float | None = None  # GaitParams.foot_rise_ratio [-]; None: its default
     contact_force: float | None = None  # LandingParams.contact_force [N]; None: its default
+    # GaitParams.single_support_duration [s]; None: its default
+    single_support: float | None = None
 
     def key(self) -> str:
         """A stable text key (floats by ``repr``, so a JSON round trip keeps it).
@@ -146,6 +151,8 @@ class Condition:
             key += f";foot_rise_ratio={float(self.foot_rise_ratio)!r}"
         if self.contact_force is not None:
             key += f";contact_force_N={float(self.contact_force)!r}"
+        if self.single_support is not None:
+            key += f";single_support_s={float(self.single_support)!r}"
         return key
 
     def fields(self) -> dict[str, object]:
@@ -168,7 +175,24 @@ class Condition:
                 None if self.foot_rise_ratio is None else float(self.foot_rise_ratio)
             ),
             "contact_force_N": None if self.contact_force is None else float(self.contact_force),
+            "single_support_s": (
+                None if self.single_support is None else float(self.single_support)
+            ),
         }
+
+    def gait(self) -> GaitParams:
+        """The :class:`walking.GaitParams` of the condition's walk.
+
+        Its rise ratio and single support where given, the gait's defaults otherwise.
+        """
+        from walking import GaitParams
+
+        options: dict[str, float] = {}
+        if self.foot_rise_ratio is not None:
+            options["foot_rise_ratio"] = self.foot_rise_ratio
+        if self.single_support is not None:
+            options["single_support_duration"] = self.single_support
+        return GaitParams(**options)
 
     @classmethod
     def from_fields(cls, row: Mapping[str, Any]) -> Condition:
@@ -194,6 +218,9 @@ class Condition:
             ),
             contact_force=(
                 None if row.get("contact_force_N") is None else float(row["contact_force_N"])
+            ),
+            single_support=(
+                None if row.get("single_support_s") is None else float(row["single_support_s"])
             ),
         )
 
@@ -256,6 +283,8 @@ class CampaignSpec:
     foot_rise_ratio: float | None = None
     # LandingParams.contact_force for the landings that plan [N]; None: its default
     contact_force: float | None = None
+    # GaitParams.single_support_duration of every walk, off's too [s]; None: its default
+    single_support: float | None = None
 
     def __post_init__(self) -> None:
         from biped.terrain import (
@@ -350,6 +379,15 @@ class CampaignSpec:
             ratio = float(GaitParams(foot_rise_ratio=self.foot_rise_ratio).foot_rise_ratio)
             # The default given keeps the default's key (older results files resume).
             set_(self, "foot_rise_ratio", None if ratio == GaitParams().foot_rise_ratio else ratio)
+        if self.single_support is not None:
+            from walking import GaitParams
+
+            duration = float(
+                GaitParams(single_support_duration=self.single_support).single_support_duration
+            )
+            # The default given keeps the default's key (older results files resume).
+            default = GaitParams().single_support_duration
+            set_(self, "single_support", None if duration == default else duration)
 
     def conditions(self) -> list[Condition]:
         """The grid, terrain outermost and the CoM observer innermost.
@@ -358,7 +396,7 @@ class CampaignSpec:
         ``count`` to the stairs, ``gap`` to the combinations, ``stance_reference`` and
         ``touchdown_rate`` and ``contact_force`` to the landings that plan (not ``off``, which
         stays the walk
-        without landing control), ``foot_rise_ratio`` to every walk;
+        without landing control), ``foot_rise_ratio`` and ``single_support`` to every walk;
         without ``com_observers``, each feet's CoM source
         (:func:`biped.model.default_com_observer`).
         """
@@ -377,6 +415,7 @@ class CampaignSpec:
                 touchdown_rate=self.touchdown_rate if cell[2] != "off" else None,
                 foot_rise_ratio=self.foot_rise_ratio,
                 contact_force=self.contact_force if cell[2] != "off" else None,
+                single_support=self.single_support,
             )
             for cell in grid
             for observer in (
@@ -429,7 +468,7 @@ def classify(result: Any) -> EpisodeOutcome:
 def run_episode(condition: Condition, seed: int, duration: float | None) -> EpisodeOutcome:
     """The real episode: :func:`biped.episodes.run_course` on ``condition``, classified."""
     from biped.episodes import run_course
-    from walking import DcmStabilizer, GaitParams
+    from walking import DcmStabilizer
     from walking.landing import LandingParams
 
     landing = LandingParams.with_options(
@@ -449,11 +488,7 @@ def run_episode(condition: Condition, seed: int, duration: float | None) -> Epis
         run=condition.run,
         count=condition.count,
         gap=condition.gap,
-        gait=(
-            GaitParams()
-            if condition.foot_rise_ratio is None
-            else GaitParams(foot_rise_ratio=condition.foot_rise_ratio)
-        ),
+        gait=condition.gait(),
         stabilizer=DcmStabilizer.with_com_observer(condition.com_observer),
     )
     return classify(result)
@@ -802,6 +837,7 @@ def _sort_key(c: Condition) -> tuple:
         -1.0 if c.touchdown_rate is None else c.touchdown_rate,
         -1.0 if c.foot_rise_ratio is None else c.foot_rise_ratio,
         -1.0 if c.contact_force is None else c.contact_force,
+        -1.0 if c.single_support is None else c.single_support,
         c.feet,
         c.noise,
         c.com_observer,
@@ -835,6 +871,8 @@ def _label(entry: Mapping[str, Any]) -> str:
         label += f", {observer} CoM observer"
     if entry.get("foot_rise_ratio") is not None:
         label += f", foot rise ratio {entry['foot_rise_ratio']:g}"
+    if entry.get("single_support_s") is not None:
+        label += f", single support {entry['single_support_s']:g} s"
     return label
 
 
@@ -1331,6 +1369,13 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
         "every landing but off [N]",
     )
     p.add_argument(
+        "--single-support",
+        type=float,
+        metavar="T",
+        help="duration of a single support (GaitParams.single_support_duration; default "
+        "0.4), for every walk [s]",
+    )
+    p.add_argument(
         "--com-observer",
         type=_name_list,
         help="the stabilizer's CoM, comma-separated: kinematic (leg odometry) or zmp (a LIPM "
@@ -1364,6 +1409,7 @@ def cmd_stress(args: argparse.Namespace) -> int:
         touchdown_rate=args.touchdown_rate,
         foot_rise_ratio=args.foot_rise_ratio,
         contact_force=args.contact_force,
+        single_support=args.single_support,
         com_observers=None if args.com_observer is None else tuple(args.com_observer),
     )
     check_output_dir("--out", args.out)

@@ -323,6 +323,29 @@ def test_walk_foot_rise_ratio_reaches_the_walk(monkeypatch):
     assert seen == [0.0, 0.2]
 
 
+def test_walk_single_support(capsys, monkeypatch):
+    """``--single-support`` reaches the JSON (``single_support_s``, the gait's 0.4 s without
+    it) and the gait that ``run_walk`` is given; one that is not > 0 is one line naming it,
+    exit 2."""
+    assert _short_walk(capsys)["single_support_s"] == 0.4
+    assert _short_walk(capsys, "--single-support", "0.35")["single_support_s"] == 0.35
+    for bad in ("0", "-0.1", "inf"):
+        assert "single_support_duration: " in _refused_walk(capsys, "--single-support", bad)
+    import biped.episodes
+
+    seen = []
+
+    def fake_walk(*args, **kwargs):
+        seen.append(kwargs["gait"])
+        raise RuntimeError("stop here")
+
+    monkeypatch.setattr(biped.episodes, "run_walk", fake_walk)
+    with pytest.raises(RuntimeError, match="stop here"):
+        main(["walk", "--duration", "0.3", "--single-support", "0.35", "--foot-rise-ratio", "0"])
+    ((gait,),) = [seen]
+    assert (gait.single_support_duration, gait.foot_rise_ratio) == (0.35, 0.0)
+
+
 def test_walk_com_observer(capsys):
     """``--com-observer`` reaches the JSON, by default the feet's (zmp on PCFS feet,
     kinematic on rigid ones); a bad name is one line naming it, exit 2."""

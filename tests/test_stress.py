@@ -34,6 +34,7 @@ from biped.stress import (
     summarize,
     wilson_interval,
 )
+from biped.stress import _label as condition_label
 from biped.stress import _landing_label as landing_label
 from pcfs.errors import InvalidParameterError
 from walking import WALKING_OBSERVER_GAINS
@@ -268,9 +269,32 @@ def test_foot_rise_ratio_keys_and_conditions():
     assert isinstance(spec.foot_rise_ratio, float)
 
 
+def test_single_support_keys_and_conditions():
+    """``single_support`` goes to every walk, ``off``'s too, in the key, the fields and the
+    walk's gait; without it (or with the gait's 0.4 s) the old key."""
+    spec = CampaignSpec(heights=(0.04,), landings=("pi", "off"), single_support=0.35)
+    pi, off = spec.conditions()
+    assert (pi.single_support, off.single_support) == (0.35, 0.35)
+    assert pi.key().endswith(";single_support_s=0.35") and off.key().endswith("_s=0.35")
+    assert Condition.from_fields(json.loads(json.dumps(off.fields()))) == off
+    assert off.gait().single_support_duration == 0.35 and off.gait().foot_rise_ratio == 0.2
+    (default,) = CampaignSpec(heights=(0.04,)).conditions()
+    assert default.single_support is None and "single" not in default.key()
+    assert default.gait().single_support_duration == 0.4  # GaitParams' default
+    (given,) = CampaignSpec(heights=(0.04,), single_support=0.4).conditions()
+    assert given == default  # the default given keeps the default's key
+    legacy = {"terrain": "random-steps", "height_m": 0.04, "landing": "pi", "feet": "pcfs"}
+    assert Condition.from_fields({**legacy, "noise": 0.0}).single_support is None
+    both = Condition("flat", 0.0, "pi", "pcfs", 0.0, foot_rise_ratio=0.0, single_support=0.3)
+    assert (both.gait().foot_rise_ratio, both.gait().single_support_duration) == (0.0, 0.3)
+    assert condition_label(pi.fields()) == "random-steps, single support 0.35 s"
+
+
 @pytest.mark.parametrize(
     "kwargs, fragment",
     [
+        ({"single_support": 0.0}, "single_support_duration: 0.0 (must be > 0)"),
+        ({"single_support": float("inf")}, "single_support_duration: inf"),
         ({"foot_rise_ratio": 1.0}, "foot_rise_ratio: 1.0 (must be in [0, 1))"),
         ({"foot_rise_ratio": "0.1"}, "foot_rise_ratio: '0.1'"),
         ({"touchdown_rate": 0.0}, "touchdown_rate [m/s]: 0.0 (must be > 0 (inf: not limited))"),
@@ -319,10 +343,12 @@ def test_run_episode_passes_the_run_on(monkeypatch):
     from biped.stress import run_episode
 
     calls, observers, landings, gaps, rates, ratios, forces = [], [], [], [], [], [], []
+    singles = []
 
     def fake_course(terrain, height, seed, **kwargs):
         calls.append((terrain, height, seed, kwargs["run"], kwargs["count"]))
         ratios.append(kwargs["gait"].foot_rise_ratio)
+        singles.append(kwargs["gait"].single_support_duration)
         landings.append((kwargs["landing"].mode, kwargs["landing"].stance_reference))
         rates.append(kwargs["landing"].touchdown_rate)
         forces.append(kwargs["landing"].contact_force)
@@ -354,6 +380,9 @@ def test_run_episode_passes_the_run_on(monkeypatch):
     with pytest.raises(RuntimeError, match="stop here"):
         run_episode(Condition("flat", 0.0, "off", "pcfs", 0.0, foot_rise_ratio=0.0), 1, None)
     assert set(ratios[:-1]) == {0.2} and ratios[-1] == 0.0  # the gait's default, then 0
+    with pytest.raises(RuntimeError, match="stop here"):
+        run_episode(Condition("flat", 0.0, "off", "pcfs", 0.0, single_support=0.35), 1, None)
+    assert singles[-1] == 0.35 and set(singles[:-1]) == {0.4}  # the gait's default, then 0.35
 
 
 def test_cli_run_reaches_the_conditions_and_the_table(tmp_path, capsys):
@@ -377,6 +406,12 @@ def test_cli_run_reaches_the_conditions_and_the_table(tmp_path, capsys):
     ratio = ["--foot-rise-ratio", "0", "--out", str(tmp_path / "ratio")]
     assert main_for_tests([*argv, *ratio], episode_fn=fake_episode) == 0
     assert "| random-steps, run 0.35 m, foot rise ratio 0 | 2 | pi |" in capsys.readouterr().out
+    single = ["--single-support", "0.35", "--out", str(tmp_path / "single")]
+    assert main_for_tests([*argv, *single], episode_fn=fake_episode) == 0
+    out = capsys.readouterr().out
+    assert "| random-steps, run 0.35 m, single support 0.35 s | 2 | pi |" in out
+    rows = load_results(tmp_path / "single" / RESULTS_FILE)
+    assert [r["single_support_s"] for r in rows] == [0.35, 0.35]
 
 
 def test_cli_gap_and_stance_reference_reach_the_table(tmp_path, capsys):
@@ -783,6 +818,7 @@ def test_cli_human_table(tmp_path, capsys, scheduler):
         (["--contact-force", "10"], "contact_force [N]: 10.0"),
         (["--landing", "off", "--contact-force", "50"], "contact_force [N]: 50.0"),
         (["--foot-rise-ratio", "-0.5"], "foot_rise_ratio: -0.5"),
+        (["--single-support", "0"], "single_support_duration: 0.0 (must be > 0)"),
     ],
 )
 def test_cli_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, fragment):
@@ -1004,9 +1040,12 @@ def test_unknown_steps_options_reach_the_walks(benchmarks_on_path, monkeypatch):
 
     seen = []
 
+    def fail():
+        raise RuntimeError("stop here")
+
     def fake_course(terrain, height, **kwargs):
         seen.append((kwargs["landing"], kwargs["gait"].foot_rise_ratio, kwargs["distance"]))
-        raise RuntimeError("stop here")
+        fail()
 
     monkeypatch.setattr(biped.episodes, "run_course", fake_course)
     for landing in ("pi", "off"):
@@ -1035,6 +1074,15 @@ def test_unknown_steps_options_reach_the_walks(benchmarks_on_path, monkeypatch):
             bench.episode(("step-up", 0.04, landing, "pcfs", 1.1, None, options))
     (pi, _, _), (off, _, _) = seen
     assert (pi.contact_force, off.contact_force) == (50.0, 60.0)  # off plans no landing
+    gaits = []
+    monkeypatch.setattr(
+        biped.episodes, "run_course", lambda *a, **kw: gaits.append(kw["gait"]) or fail()
+    )
+    for landing in ("pi", "off"):
+        with pytest.raises(RuntimeError, match="stop here"):
+            options = LandingOptions(True, 0.1, 0.0, 50.0, 0.35)
+            bench.episode(("step-up", 0.04, landing, "pcfs", 1.1, None, options))
+    assert [g.single_support_duration for g in gaits] == [0.35, 0.35]  # off's walk too
 
 
 def test_fall_modes_options_reach_the_walk(benchmarks_on_path, monkeypatch):
@@ -1049,11 +1097,18 @@ def test_fall_modes_options_reach_the_walk(benchmarks_on_path, monkeypatch):
 
     def fake_walk(**kwargs):
         seen.append((kwargs["landing"], kwargs["gait"].foot_rise_ratio, kwargs["seed"]))
+        singles.append(kwargs["gait"])
         raise RuntimeError("stop here")
 
+    singles = []
     monkeypatch.setattr(biped.episodes, "run_walk", fake_walk)
     with pytest.raises(RuntimeError, match="stop here"):
         bench.episode(("random-steps", 0.04, 3, "pi", 8.0, 60.0, LandingOptions(True, 0.1, 0.0)))
+    with pytest.raises(RuntimeError, match="stop here"):
+        options = LandingOptions(False, math.inf, 0.2, None, 0.35)
+        bench.episode(("random-steps", 0.04, 4, "off", 8.0, 60.0, options))
+    assert [s.single_support_duration for s in singles] == [0.4, 0.35]  # default, then given
+    del seen[1:]
     ((landing, ratio, seed),) = seen
     assert (landing.mode, landing.stance_reference, landing.touchdown_rate) == ("pi", True, 0.1)
     assert (ratio, seed) == (0.0, 3)
@@ -1062,13 +1117,14 @@ def test_fall_modes_options_reach_the_walk(benchmarks_on_path, monkeypatch):
 @pytest.mark.parametrize(
     "argv, options, rate",
     [
-        ([], (False, math.inf, 0.2, None), None),
+        ([], (False, math.inf, 0.2, None, None), None),
         (
             ["--stance-reference", "--touchdown-rate", "0.1", "--foot-rise-ratio", "0"],
-            (True, 0.1, 0.0, None),
+            (True, 0.1, 0.0, None, None),
             0.1,
         ),
-        (["--contact-force", "50"], (False, math.inf, 0.2, 50.0), None),
+        (["--contact-force", "50"], (False, math.inf, 0.2, 50.0, None), None),
+        (["--single-support", "0.35"], (False, math.inf, 0.2, None, 0.35), None),
     ],
 )
 def test_fall_modes_main_passes_the_options(
@@ -1094,6 +1150,7 @@ def test_fall_modes_main_passes_the_options(
     assert (summary["stance_reference"], summary["foot_rise_ratio"]) == (options[0], options[2])
     assert summary["touchdown_rate_m_per_s"] == rate and summary["crossed"] == 2
     assert summary["contact_force_N"] == options[3]
+    assert summary["single_support_s"] == (0.4 if options[4] is None else options[4])
 
 
 @pytest.mark.parametrize("script", ["bench_unknown_steps", "bench_fall_modes"])
@@ -1106,6 +1163,8 @@ def test_fall_modes_main_passes_the_options(
         (["--landing", "off", "--touchdown-rate", "0.1"], "--touchdown-rate 0.1"),
         (["--contact-force", "10"], "--contact-force: invalid contact_force [N]: 10.0"),
         (["--landing", "off", "--contact-force", "50"], "--contact-force 50.0"),
+        (["--single-support", "0"], "--single-support must be > 0, got 0.0"),
+        (["--single-support", "nan"], "--single-support must be > 0, got nan"),
     ],
 )
 def test_landing_options_bad_values_exit_2(
