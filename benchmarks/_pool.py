@@ -34,7 +34,6 @@ class LandingOptions(NamedTuple):
     contact_force: float | None = None  # LandingParams.contact_force [N]; None: its default
     # GaitParams.single_support_duration [s]; None: its default
     single_support: float | None = None
-    stance_toes: bool = False  # LandingParams.stance_toes
 
     def gait(self):
         """The :class:`walking.GaitParams` of every walk (``off``'s too)."""
@@ -56,7 +55,6 @@ class LandingOptions(NamedTuple):
             "foot_rise_ratio": self.foot_rise_ratio,
             "contact_force_N": self.contact_force,
             "single_support_s": self.gait().single_support_duration,
-            "stance_toes": self.stance_toes,
         }
 
     def describe(self) -> str:
@@ -70,8 +68,6 @@ class LandingOptions(NamedTuple):
         if self.contact_force is not None:
             given += f", contact force {self.contact_force:g} N"
         reference = "on" if self.stance_reference else "off"
-        if self.stance_toes:
-            reference += ", its bearing toes"
         gait = f"foot rise ratio {self.foot_rise_ratio:g}"
         if self.single_support is not None:
             gait += f", single support {self.single_support:g} s"
@@ -92,11 +88,6 @@ def add_landing_options(parser: argparse.ArgumentParser) -> None:
         "--stance-reference",
         action="store_true",
         help="LandingParams.stance_reference, for every landing but off",
-    )
-    parser.add_argument(
-        "--stance-toes",
-        action="store_true",
-        help="LandingParams.stance_toes (with --stance-reference), for every landing but off",
     )
     parser.add_argument(
         "--touchdown-rate",
@@ -160,8 +151,6 @@ def check_landing_options(
             LandingParams(contact_force=force)
         except InvalidParameterError as error:
             parser.error(f"--contact-force: {error}")
-    if args.stance_toes and not args.stance_reference:
-        parser.error("--stance-toes needs --stance-reference")
     options_given = args.stance_reference or not math.isinf(args.touchdown_rate)
     if set(landings) == {"off"} and (options_given or force is not None):
         parser.error(
@@ -176,7 +165,6 @@ def check_landing_options(
         ratio,
         None if force is None else float(force),
         None if single is None else float(single),
-        bool(args.stance_toes),
     )
 
 
@@ -192,7 +180,6 @@ def walk_params(landing: str, options: LandingOptions) -> tuple:
         stance_reference=options.stance_reference and plans,
         touchdown_rate=options.touchdown_rate if plans else None,
         contact_force=options.contact_force if plans else None,
-        stance_toes=options.stance_toes and plans,
     )
     return params, options.gait()
 

@@ -18,13 +18,12 @@ side or one end of its toes only, how many on one bearing on a diagonal of them)
 
     python benchmarks/bench_fall_modes.py [--terrain random-steps] [--height 0.04]
         [--episodes 20] [--seed0 0] [--landing pi] [--tilt-deg 8] [--workers 2]
-        [--stance-reference [--stance-toes]] [--touchdown-rate 0.1] [--foot-rise-ratio 0]
+        [--stance-reference] [--touchdown-rate 0.1] [--foot-rise-ratio 0]
         [--contact-force 50] [--single-support 0.35] [--json]
 
-``--stance-reference`` (``--stance-toes``), ``--touchdown-rate`` [m/s] and
-``--contact-force`` [N] go to the landing (``LandingParams``; not with ``--landing off``),
-``--foot-rise-ratio`` and ``--single-support`` [s] to the gait (``GaitParams``), as in
-``biped stress``.
+``--stance-reference``, ``--touchdown-rate`` [m/s] and ``--contact-force`` [N] go to the
+landing (``LandingParams``; not with ``--landing off``), ``--foot-rise-ratio`` and
+``--single-support`` [s] to the gait (``GaitParams``), as in ``biped stress``.
 """
 
 from __future__ import annotations

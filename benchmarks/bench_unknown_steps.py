@@ -10,15 +10,13 @@ landing was harder than every landing on predicted ground (``harder``; the sorti
 
     python benchmarks/bench_unknown_steps.py [--terrain step-up,step-down]
         [--heights 0.04] [--landing pi,off] [--feet pcfs] [--positions 8] [--workers 2]
-        [--com-observer kinematic|zmp] [--stance-reference [--stance-toes]]
-        [--touchdown-rate 0.1] [--foot-rise-ratio 0] [--single-support 0.35]
-        [--contact-force 50] [--json]
+        [--com-observer kinematic|zmp] [--stance-reference] [--touchdown-rate 0.1]
+        [--foot-rise-ratio 0] [--single-support 0.35] [--contact-force 50] [--json]
 
 Each foot walks with its default CoM source (the spring-ZMP observer on PCFS feet, the
 leg kinematics on rigid ones; :data:`biped.model.DEFAULT_COM_OBSERVERS`) unless
-``--com-observer`` names one for all. ``--stance-reference`` (``--stance-toes``),
-``--touchdown-rate`` [m/s] and ``--contact-force`` [N] go to every landing but ``off``
-(``LandingParams``),
+``--com-observer`` names one for all. ``--stance-reference``, ``--touchdown-rate``
+[m/s] and ``--contact-force`` [N] go to every landing but ``off`` (``LandingParams``),
 ``--foot-rise-ratio`` and ``--single-support`` [s] to every walk (``GaitParams``,
 ``off``'s too). The sweep spans 0.2 m, one stride of the default gait; a shorter single
 support walks shorter steps, so the sweep then spans a little more than one stride.
@@ -97,7 +95,6 @@ def episode(args: tuple) -> dict:
         "unpredicted_peak_N": max(unpredicted) if unpredicted else None,
         "predicted_peak_N": max(predicted) if predicted else None,
         "stance_reference": params.stance_reference,
-        "stance_toes": params.stance_toes,
         "touchdown_rate_m_per_s": None
         if math.isinf(params.touchdown_rate)
         else params.touchdown_rate,

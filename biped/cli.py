@@ -182,7 +182,6 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         stance_reference=args.stance_reference,
         touchdown_rate=args.touchdown_rate,
         contact_force=args.contact_force,
-        stance_toes=args.stance_toes,
     )
     rate = landing.touchdown_rate
     gait = GaitParams(
@@ -235,7 +234,6 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         "seed": args.seed,
         "com_observer": observer,
         "stance_reference": args.stance_reference,
-        "stance_toes": args.stance_toes,
         "touchdown_rate_m_per_s": None if math.isinf(rate) else rate,
         "contact_force_N": None if args.landing == "off" else landing.contact_force,
         "foot_rise_ratio": gait.foot_rise_ratio,
@@ -349,12 +347,6 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="plan the swing's end and the CoM height from the stance foot's command, not "
         "its felt height (LandingParams.stance_reference; off by default)",
-    )
-    p.add_argument(
-        "--stance-toes",
-        action="store_true",
-        help="with --stance-reference: plan the swing's end from where the stance foot's "
-        "bearing toes stand, not its frame's centre (LandingParams.stance_toes)",
     )
     p.add_argument(
         "--touchdown-rate",

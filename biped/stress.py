@@ -122,8 +122,6 @@ class Condition:
     contact_force: float | None = None  # LandingParams.contact_force [N]; None: its default
     # GaitParams.single_support_duration [s]; None: its default
     single_support: float | None = None
-    # LandingParams.stance_toes (only with the stance reference)
-    stance_toes: bool = False
 
     def key(self) -> str:
         """A stable text key (floats by ``repr``, so a JSON round trip keeps it).
@@ -155,8 +153,6 @@ class Condition:
             key += f";contact_force_N={float(self.contact_force)!r}"
         if self.single_support is not None:
             key += f";single_support_s={float(self.single_support)!r}"
-        if self.stance_toes:
-            key += ";stance_toes=true"
         return key
 
     def fields(self) -> dict[str, object]:
@@ -182,7 +178,6 @@ class Condition:
             "single_support_s": (
                 None if self.single_support is None else float(self.single_support)
             ),
-            "stance_toes": bool(self.stance_toes),
         }
 
     def gait(self) -> GaitParams:
@@ -227,7 +222,6 @@ class Condition:
             single_support=(
                 None if row.get("single_support_s") is None else float(row["single_support_s"])
             ),
-            stance_toes=bool(row.get("stance_toes", False)),
         )
 
 
@@ -291,8 +285,6 @@ class CampaignSpec:
     contact_force: float | None = None
     # GaitParams.single_support_duration of every walk, off's too [s]; None: its default
     single_support: float | None = None
-    # LandingParams.stance_toes for the landings that plan (with stance_reference)
-    stance_toes: bool = False
 
     def __post_init__(self) -> None:
         from biped.terrain import (
@@ -359,10 +351,6 @@ class CampaignSpec:
             from walking.landing import LandingParams
 
             LandingParams(stance_reference=self.stance_reference, touchdown_rate=rate)
-        if self.stance_toes is not False:
-            from walking.landing import LandingParams
-
-            LandingParams(stance_reference=self.stance_reference, stance_toes=self.stance_toes)
         if self.stance_reference and set(self.landings) == {"off"}:
             raise InvalidParameterError(
                 "stance_reference", True, "False when every landing is off (off plans no landing)"
@@ -428,7 +416,6 @@ class CampaignSpec:
                 foot_rise_ratio=self.foot_rise_ratio,
                 contact_force=self.contact_force if cell[2] != "off" else None,
                 single_support=self.single_support,
-                stance_toes=self.stance_toes and cell[2] != "off",
             )
             for cell in grid
             for observer in (
@@ -489,7 +476,6 @@ def run_episode(condition: Condition, seed: int, duration: float | None) -> Epis
         stance_reference=condition.stance_reference,
         touchdown_rate=condition.touchdown_rate,
         contact_force=condition.contact_force,
-        stance_toes=condition.stance_toes,
     )
     result = run_course(
         condition.terrain,
@@ -848,7 +834,6 @@ def _sort_key(c: Condition) -> tuple:
         c.height,
         c.landing,
         c.stance_reference,
-        c.stance_toes,
         -1.0 if c.touchdown_rate is None else c.touchdown_rate,
         -1.0 if c.foot_rise_ratio is None else c.foot_rise_ratio,
         -1.0 if c.contact_force is None else c.contact_force,
@@ -894,8 +879,6 @@ def _label(entry: Mapping[str, Any]) -> str:
 def _landing_label(entry: Mapping[str, Any]) -> str:
     """A summary entry's landing, with the landing options it had (``+ stance reference``)."""
     label = entry["landing"] + (" + stance reference" if entry.get("stance_reference") else "")
-    if entry.get("stance_toes"):
-        label += " + stance toes"
     if entry.get("touchdown_rate_m_per_s") is not None:
         label += f" + touchdown rate {entry['touchdown_rate_m_per_s']:g} m/s"
     if entry.get("contact_force_N") is not None:
@@ -1364,12 +1347,6 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
         "(LandingParams.stance_reference), for every landing but off",
     )
     p.add_argument(
-        "--stance-toes",
-        action="store_true",
-        help="with --stance-reference: plan the swing's end from where the stance foot's "
-        "bearing toes stand, not its frame's centre (LandingParams.stance_toes)",
-    )
-    p.add_argument(
         "--touchdown-rate",
         type=float,
         metavar="RATE",
@@ -1433,7 +1410,6 @@ def cmd_stress(args: argparse.Namespace) -> int:
         foot_rise_ratio=args.foot_rise_ratio,
         contact_force=args.contact_force,
         single_support=args.single_support,
-        stance_toes=args.stance_toes,
         com_observers=None if args.com_observer is None else tuple(args.com_observer),
     )
     check_output_dir("--out", args.out)

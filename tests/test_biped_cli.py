@@ -346,28 +346,6 @@ def test_walk_single_support(capsys, monkeypatch):
     assert (gait.single_support_duration, gait.foot_rise_ratio) == (0.35, 0.0)
 
 
-def test_walk_stance_toes(capsys, monkeypatch):
-    """``--stance-toes`` reaches the JSON (``stance_toes``) and the walk's landing; without
-    ``--stance-reference`` it is one line naming it, exit 2."""
-    assert _short_walk(capsys)["stance_toes"] is False
-    out = _short_walk(capsys, "--stance-reference", "--stance-toes")
-    assert (out["stance_reference"], out["stance_toes"]) == (True, True)
-    line = _refused_walk(capsys, "--stance-toes")
-    assert "stance_toes: True (must be False without stance_reference" in line
-    import biped.episodes
-
-    seen = []
-
-    def fake_walk(*args, **kwargs):
-        seen.append(kwargs["landing"])
-        raise RuntimeError("stop here")
-
-    monkeypatch.setattr(biped.episodes, "run_walk", fake_walk)
-    with pytest.raises(RuntimeError, match="stop here"):
-        main(["walk", "--duration", "0.3", "--stance-reference", "--stance-toes"])
-    assert [(p.stance_reference, p.stance_toes) for p in seen] == [(True, True)]
-
-
 def test_walk_com_observer(capsys):
     """``--com-observer`` reaches the JSON, by default the feet's (zmp on PCFS feet,
     kinematic on rigid ones); a bad name is one line naming it, exit 2."""

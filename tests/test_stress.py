@@ -290,46 +290,9 @@ def test_single_support_keys_and_conditions():
     assert condition_label(pi.fields()) == "random-steps, single support 0.35 s"
 
 
-def test_stance_toes_keys_and_conditions():
-    """``stance_toes`` goes to the landings that plan (with the stance reference), in the
-    key, the fields, the landing label and the walk's landing; without it the old key."""
-    spec = CampaignSpec(
-        heights=(0.04,), landings=("pi", "off"), stance_reference=True, stance_toes=True
-    )
-    pi, off = spec.conditions()
-    assert (pi.stance_toes, off.stance_toes) == (True, False)
-    assert pi.key().endswith(";stance_toes=true") and "toes" not in off.key()
-    assert Condition.from_fields(json.loads(json.dumps(pi.fields()))) == pi
-    assert landing_label(pi.fields()) == "pi + stance reference + stance toes"
-    (default,) = CampaignSpec(heights=(0.04,), stance_reference=True).conditions()
-    assert default.stance_toes is False and "toes" not in default.key()
-    legacy = {"terrain": "random-steps", "height_m": 0.04, "landing": "pi", "feet": "pcfs"}
-    assert Condition.from_fields({**legacy, "noise": 0.0}).stance_toes is False
-
-
-def test_run_episode_passes_stance_toes_on(monkeypatch):
-    import biped.episodes
-    from biped.stress import run_episode
-
-    seen = []
-
-    def fake_course(terrain, height, seed, **kwargs):
-        seen.append(kwargs["landing"])
-        raise RuntimeError("stop here")
-
-    monkeypatch.setattr(biped.episodes, "run_course", fake_course)
-    condition = Condition("flat", 0.0, "pi", "pcfs", 0.0, stance_reference=True)
-    for toes in (True, False):
-        with pytest.raises(RuntimeError, match="stop here"):
-            run_episode(replace(condition, stance_toes=toes), 1, None)
-    assert [(p.stance_reference, p.stance_toes) for p in seen] == [(True, True), (True, False)]
-
-
 @pytest.mark.parametrize(
     "kwargs, fragment",
     [
-        ({"stance_toes": True}, "stance_toes: True (must be False without stance_reference"),
-        ({"stance_toes": 1, "stance_reference": True}, "stance_toes: 1"),
         ({"single_support": 0.0}, "single_support_duration: 0.0 (must be > 0)"),
         ({"single_support": float("inf")}, "single_support_duration: inf"),
         ({"foot_rise_ratio": 1.0}, "foot_rise_ratio: 1.0 (must be in [0, 1))"),
@@ -856,7 +819,6 @@ def test_cli_human_table(tmp_path, capsys, scheduler):
         (["--landing", "off", "--contact-force", "50"], "contact_force [N]: 50.0"),
         (["--foot-rise-ratio", "-0.5"], "foot_rise_ratio: -0.5"),
         (["--single-support", "0"], "single_support_duration: 0.0 (must be > 0)"),
-        (["--stance-toes"], "stance_toes: True (must be False without stance_reference"),
     ],
 )
 def test_cli_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, fragment):
@@ -1121,14 +1083,6 @@ def test_unknown_steps_options_reach_the_walks(benchmarks_on_path, monkeypatch):
             options = LandingOptions(True, 0.1, 0.0, 50.0, 0.35)
             bench.episode(("step-up", 0.04, landing, "pcfs", 1.1, None, options))
     assert [g.single_support_duration for g in gaits] == [0.35, 0.35]  # off's walk too
-    seen.clear()
-    monkeypatch.setattr(biped.episodes, "run_course", fake_course)
-    for landing in ("pi", "off"):
-        with pytest.raises(RuntimeError, match="stop here"):
-            options = LandingOptions(True, 0.1, 0.0, None, None, True)
-            bench.episode(("step-up", 0.04, landing, "pcfs", 1.1, None, options))
-    (pi, _, _), (off, _, _) = seen
-    assert (pi.stance_toes, off.stance_toes) == (True, False)  # off plans no landing
 
 
 def test_fall_modes_options_reach_the_walk(benchmarks_on_path, monkeypatch):
@@ -1163,15 +1117,14 @@ def test_fall_modes_options_reach_the_walk(benchmarks_on_path, monkeypatch):
 @pytest.mark.parametrize(
     "argv, options, rate",
     [
-        ([], (False, math.inf, 0.2, None, None, False), None),
+        ([], (False, math.inf, 0.2, None, None), None),
         (
             ["--stance-reference", "--touchdown-rate", "0.1", "--foot-rise-ratio", "0"],
-            (True, 0.1, 0.0, None, None, False),
+            (True, 0.1, 0.0, None, None),
             0.1,
         ),
-        (["--contact-force", "50"], (False, math.inf, 0.2, 50.0, None, False), None),
-        (["--single-support", "0.35"], (False, math.inf, 0.2, None, 0.35, False), None),
-        (["--stance-reference", "--stance-toes"], (True, math.inf, 0.2, None, None, True), None),
+        (["--contact-force", "50"], (False, math.inf, 0.2, 50.0, None), None),
+        (["--single-support", "0.35"], (False, math.inf, 0.2, None, 0.35), None),
     ],
 )
 def test_fall_modes_main_passes_the_options(
@@ -1198,7 +1151,6 @@ def test_fall_modes_main_passes_the_options(
     assert summary["touchdown_rate_m_per_s"] == rate and summary["crossed"] == 2
     assert summary["contact_force_N"] == options[3]
     assert summary["single_support_s"] == (0.4 if options[4] is None else options[4])
-    assert summary["stance_toes"] is options[5]
 
 
 @pytest.mark.parametrize("script", ["bench_unknown_steps", "bench_fall_modes"])
@@ -1213,7 +1165,6 @@ def test_fall_modes_main_passes_the_options(
         (["--landing", "off", "--contact-force", "50"], "--contact-force 50.0"),
         (["--single-support", "0"], "--single-support must be > 0, got 0.0"),
         (["--single-support", "nan"], "--single-support must be > 0, got nan"),
-        (["--stance-toes"], "--stance-toes needs --stance-reference"),
     ],
 )
 def test_landing_options_bad_values_exit_2(

@@ -357,58 +357,6 @@ def test_support_height_is_the_felt_ground_or_the_stance_command():
     assert command._support_height("left", z_cmd) == pytest.approx(0.049, abs=1e-12)
 
 
-def _toe_estimate(side: str, toe_heights, toe_forces, frame_height: float):
-    """A stand-in for ``RobotEstimate``: one foot's toe contacts (z only), loads, frame."""
-    from types import SimpleNamespace
-
-    contacts = np.zeros((4, 3))
-    contacts[:, 2] = toe_heights
-    T = np.eye(4)
-    T[2, 3] = frame_height
-    return SimpleNamespace(
-        feet={side: SimpleNamespace(forces=np.asarray(toe_forces, dtype=float))},
-        contacts={side: contacts},
-        T_world_feet={side: T},
-    )
-
-
-def test_toe_level_is_where_the_bearing_toes_stand_against_the_frame():
-    """LandingParams.stance_toes: the swing's predicted ground moves by the bearing toes'
-    load-weighted height less the frame's, plus ``_frame_above_ground`` (a derivation:
-    0 for a level foot whatever toes bear; the front toes' rise for a foot pitched onto
-    them), bounded by ``stance_toes_limit``, held under two bearing toes."""
-    from walking import WalkingController
-
-    controller = WalkingController(
-        landing=LandingParams(stance_reference=True, stance_toes=True, stance_toes_limit=0.02)
-    )
-    controller._frame_above_ground = 0.040
-    level = _toe_estimate("left", [0.06] * 4, [80.0, 80.0, 80.0, 80.0], 0.100)
-    assert controller._toe_level("left", level) == pytest.approx(0.0, abs=1e-12)
-    rear = _toe_estimate("left", [0.06] * 4, [0.0, 0.0, 150.0, 170.0], 0.100)
-    assert controller._toe_level("left", rear) == pytest.approx(0.0, abs=1e-12)
-    # Pitched rear-down onto its front toes (6.5 and 6.7 cm), the rear ones in the air.
-    pitched = _toe_estimate("left", [0.065, 0.067, 0.045, 0.045], [150.0, 50.0, 0.0, 5.0], 0.1)
-    expected = (0.065 * 150 + 0.067 * 50) / 200 - 0.100 + 0.040  # 5.5 mm
-    assert controller._toe_level("left", pitched) == pytest.approx(expected, abs=1e-12)
-    one = _toe_estimate("left", [0.08, 0.06, 0.06, 0.06], [200.0, 0.0, 0.0, 0.0], 0.100)
-    assert controller._toe_level("left", one) == pytest.approx(expected, abs=1e-12)  # held
-    high = _toe_estimate("left", [0.09, 0.09, 0.06, 0.06], [100.0, 100.0, 0.0, 0.0], 0.100)
-    assert controller._toe_level("left", high) == pytest.approx(0.02, abs=1e-12)  # bounded
-    assert controller._toe_levels["right"] == 0.0  # the other foot untouched
-
-
-def test_stance_toes_needs_the_stance_reference():
-    with pytest.raises(InvalidParameterError, match="stance_toes: True .*stance_reference"):
-        LandingParams(stance_toes=True)
-    with pytest.raises(InvalidParameterError, match="stance_toes: 'yes'"):
-        LandingParams(stance_reference=True, stance_toes="yes")
-    with pytest.raises(InvalidParameterError, match="stance_toes_limit"):
-        LandingParams(stance_reference=True, stance_toes=True, stance_toes_limit=-0.01)
-    given = LandingParams.with_options("pi", stance_reference=True, stance_toes=True)
-    assert given == LandingParams(stance_reference=True, stance_toes=True)
-
-
 def test_landing_follows_the_plan_at_zero_force_error():
     """Before the planned touchdown F_r = 0: a foot in the air (F = 0) follows x2r exactly."""
     landing = _landing()
@@ -628,25 +576,6 @@ def test_stance_reference_softens_the_landings_on_predicted_ground():
     surprises, predicted = split_landing_peaks(result.landing_log)
     assert len(predicted) >= 10
     assert max(predicted) <= 400.0
-
-
-def test_stance_toes_meet_the_step_under_half_of_the_flat_walker():
-    """LandingParams.stance_toes, on the gait where planning from the stance foot's centre
-    lands the step after a straddled edge hardest (a 0.35 s single support, the rise
-    ratio 0, the landing options of the README's "lighter load"): the +4 cm course is
-    crossed at most half of the flat walker's peak on the same gait (the issue's ratio;
-    measured 286 N against 646 N, and 594 N planned from the centre), which falls."""
-    from biped.episodes import run_course
-
-    gait = GaitParams(single_support_duration=0.35, foot_rise_ratio=0.0)
-    toes = LandingParams(
-        stance_reference=True, touchdown_rate=0.1, contact_force=50.0, stance_toes=True
-    )
-    walked = run_course("step-up", 0.04, landing=toes, gait=gait)
-    flat = run_course("step-up", 0.04, landing="off", gait=gait)
-    assert walked.crossed and not walked.fell and flat.fell
-    assert walked.peak_impact_N <= 0.5 * flat.peak_impact_N
-    assert walked.max_landing_height_error_m < 0.005
 
 
 def test_crosses_an_unknown_step_down():

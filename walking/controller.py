@@ -105,8 +105,6 @@ class WalkingController:
         self._frame_above_ground = 0.0  # foot frame over its contacts, standing [m]
         self.offset = {side: 0.0 for side in FOOT_SIDES}  # stance command offsets [m]
         self.felt = {side: 0.0 for side in FOOT_SIDES}  # felt ground heights [m]
-        # bearing toes over each foot frame's ground (LandingParams.stance_toes) [m]
-        self._toe_levels = {side: 0.0 for side in FOOT_SIDES}
         # Foot tilts about the sole centre (roll, pitch) [rad]: frozen at the stance, and
         # the landing foot's current one.
         self.tilt = {side: np.zeros(2) for side in FOOT_SIDES}
@@ -155,7 +153,6 @@ class WalkingController:
             heights[side] = float(z.mean()) if h is None else h
         self._ground0 = 0.5 * (heights["left"] + heights["right"])
         self.felt = dict(heights)
-        self._toe_levels = {side: 0.0 for side in FOOT_SIDES}
         # The plan is planar: each foot's height is an offset on it, first where it stands.
         self.offset = {side: float(estimate.T_world_feet[side][2, 3]) for side in FOOT_SIDES}
         self._frame_above_ground = float(
@@ -277,8 +274,6 @@ class WalkingController:
             if p.enabled:
                 # From where it lifted off to the predicted ground: the stance foot's.
                 predicted = self._support_height(stance, z_cmd) + self._frame_above_ground
-                if p.stance_toes:
-                    predicted += self._toe_level(stance, estimate)
                 z_ref = T[swing][2, 3] + (1 - sigma) * self.offset[swing] + sigma * predicted
                 tilt[swing] = (1 - sigma) * self.tilt[swing]
             else:
@@ -377,27 +372,6 @@ class WalkingController:
         if p.stance_reference:
             return z_cmd[side] - self._frame_above_ground + p.stance_depth
         return self.felt[side]
-
-    def _toe_level(self, side: str, estimate: RobotEstimate) -> float:
-        """How far a support foot's bearing toes stand above its frame's ground [m].
-
-        ``LandingParams.stance_toes``: the load-weighted height of its toes that bear
-        (at least 10 N) less the foot frame's height, plus ``_frame_above_ground``, both
-        from the same kinematic snapshot (the odometry's drift cancels). 0 for a level
-        foot on its four toes (or on any two of them); ``a sin θ`` for a foot pitched by
-        θ onto its front toes alone, ``a`` their distance ahead of the frame. Bounded by
-        ``stance_toes_limit``; under two bearing toes, the last value (0 at first).
-        """
-        loaded = _loaded_toes(estimate, side)
-        forces = np.asarray(estimate.feet[side].forces, dtype=float)
-        heights = np.asarray(estimate.contacts[side][:, 2], dtype=float)
-        toes = _weighted_height(heights, forces, loaded)
-        if toes is not None:
-            frame = float(estimate.T_world_feet[side][2, 3])
-            limit = self.landing_params.stance_toes_limit
-            level = toes - frame + self._frame_above_ground
-            self._toe_levels[side] = min(limit, max(-limit, level))
-        return self._toe_levels[side]
 
     def _past_touchdown(self, support: str) -> bool:
         """The plan's clock has reached the landing's planned touchdown.

@@ -129,15 +129,6 @@ class LandingParams:
     # this rate at most rate / K_I (0.1 m/s: 100 N). inf: as planned (the default;
     # measured, not the default: the experiment log's fourteenth round) [m/s]
     touchdown_rate: float = math.inf
-    # With stance_reference: the swing's predicted ground is where the stance foot's
-    # bearing toes stand against its frame, not the ground under its frame's centre. A
-    # foot tilted across an edge (its front toes on the top, its rear ones in the air)
-    # stands for the top: planned from its centre, the next swing ended 5 mm under the
-    # top and met it 40 ms early, in the fast part of its descent (the experiment log's
-    # nineteenth round). The CoM height still follows the centre. Off by default.
-    stance_toes: bool = False
-    # ... the most that the bearing toes may move the predicted ground [m]
-    stance_toes_limit: float = 0.02
 
     def __post_init__(self) -> None:
         if self.mode not in LANDING_MODES:
@@ -195,13 +186,6 @@ class LandingParams:
             raise InvalidParameterError(
                 "stance_reference", True, "False with landing off (it plans no landing)"
             )
-        if not isinstance(self.stance_toes, bool):
-            raise InvalidParameterError("stance_toes", self.stance_toes, "True or False")
-        if self.stance_toes and not self.stance_reference:
-            raise InvalidParameterError(
-                "stance_toes", True, "False without stance_reference (it corrects that plan)"
-            )
-        check_non_negative("stance_toes_limit [m]", self.stance_toes_limit)
         depth = self.stance_depth
         if isinstance(depth, bool) or not isinstance(depth, numbers.Real):
             raise InvalidParameterError("stance_depth [m]", depth, "a real number")
@@ -218,7 +202,6 @@ class LandingParams:
         stance_reference: bool = False,
         touchdown_rate: float | None = None,
         contact_force: float | None = None,
-        stance_toes: bool = False,
     ) -> LandingParams:
         """The landing of ``mode`` with the command line's landing options.
 
@@ -227,13 +210,11 @@ class LandingParams:
             stance_reference: ``stance_reference``.
             touchdown_rate: ``touchdown_rate`` [m/s]; None: the default (unlimited).
             contact_force: ``contact_force`` [N]; None: the default.
-            stance_toes: ``stance_toes``.
         """
         given = {"touchdown_rate": touchdown_rate, "contact_force": contact_force}
         return cls(
             mode=mode,
             stance_reference=stance_reference,
-            stance_toes=stance_toes,
             **{name: value for name, value in given.items() if value is not None},
         )
 
