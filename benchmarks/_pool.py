@@ -39,10 +39,8 @@ class LandingOptions(NamedTuple):
         """The :class:`walking.GaitParams` of every walk (``off``'s too)."""
         from walking import GaitParams
 
-        if self.single_support is None:
-            return GaitParams(foot_rise_ratio=self.foot_rise_ratio)
-        return GaitParams(
-            foot_rise_ratio=self.foot_rise_ratio, single_support_duration=self.single_support
+        return GaitParams.with_options(
+            foot_rise_ratio=self.foot_rise_ratio, single_support=self.single_support
         )
 
     def json_keys(self) -> dict[str, object]:
@@ -131,8 +129,8 @@ def check_landing_options(
     Returns:
         The :class:`LandingOptions`; exits with code 2
         on a rate or single support that is not > 0, a ratio outside [0, 1), a contact
-        force that
-        ``LandingParams`` refuses, or a landing option when ``off`` is the only landing.
+        force that ``LandingParams`` refuses, or a landing option when ``off`` is the
+        only landing.
     """
     from pcfs.errors import InvalidParameterError
     from walking.landing import LandingParams

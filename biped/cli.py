@@ -184,9 +184,8 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         contact_force=args.contact_force,
     )
     rate = landing.touchdown_rate
-    gait = GaitParams(
-        **({} if args.foot_rise_ratio is None else {"foot_rise_ratio": args.foot_rise_ratio}),
-        **({} if args.single_support is None else {"single_support_duration": args.single_support}),
+    gait = GaitParams.with_options(
+        foot_rise_ratio=args.foot_rise_ratio, single_support=args.single_support
     )
     if not args.duration > 0:
         raise BipedError(f"--duration must be > 0, got {args.duration}")

@@ -187,12 +187,9 @@ class Condition:
         """
         from walking import GaitParams
 
-        options: dict[str, float] = {}
-        if self.foot_rise_ratio is not None:
-            options["foot_rise_ratio"] = self.foot_rise_ratio
-        if self.single_support is not None:
-            options["single_support_duration"] = self.single_support
-        return GaitParams(**options)
+        return GaitParams.with_options(
+            foot_rise_ratio=self.foot_rise_ratio, single_support=self.single_support
+        )
 
     @classmethod
     def from_fields(cls, row: Mapping[str, Any]) -> Condition:

@@ -1075,9 +1075,12 @@ def test_unknown_steps_options_reach_the_walks(benchmarks_on_path, monkeypatch):
     (pi, _, _), (off, _, _) = seen
     assert (pi.contact_force, off.contact_force) == (50.0, 60.0)  # off plans no landing
     gaits = []
-    monkeypatch.setattr(
-        biped.episodes, "run_course", lambda *a, **kw: gaits.append(kw["gait"]) or fail()
-    )
+
+    def gait_course(terrain, height, **kwargs):
+        gaits.append(kwargs["gait"])
+        fail()
+
+    monkeypatch.setattr(biped.episodes, "run_course", gait_course)
     for landing in ("pi", "off"):
         with pytest.raises(RuntimeError, match="stop here"):
             options = LandingOptions(True, 0.1, 0.0, 50.0, 0.35)

@@ -176,6 +176,15 @@ def test_foot_rise_ratio_refused_outside_0_1(ratio):
         GaitParams(foot_rise_ratio=ratio)
 
 
+def test_gait_params_with_options_take_none_as_the_default():
+    assert GaitParams.with_options() == GaitParams()
+    given = GaitParams.with_options(foot_rise_ratio=0.0, single_support=0.35)
+    assert given == GaitParams(foot_rise_ratio=0.0, single_support_duration=0.35)
+    assert GaitParams.with_options(single_support=0.35).foot_rise_ratio == 0.2
+    with pytest.raises(InvalidParameterError, match="single_support_duration: 0.0"):
+        GaitParams.with_options(single_support=0.0)
+
+
 def test_step_adjustment_moves_the_next_footsteps():
     """A DCM error beyond the threshold replans with the footsteps shifted towards it."""
     planner = WalkPlanner(load_placo_robot(), GaitParams())

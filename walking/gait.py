@@ -63,6 +63,19 @@ class GaitParams:
             if int(value) != value or value < 1:
                 raise InvalidParameterError(name, value, "an integer >= 1")
 
+    @classmethod
+    def with_options(
+        cls, *, foot_rise_ratio: float | None = None, single_support: float | None = None
+    ) -> GaitParams:
+        """The default gait with the command line's gait options.
+
+        Args:
+            foot_rise_ratio: ``foot_rise_ratio`` [-]; None: the default.
+            single_support: ``single_support_duration`` [s]; None: the default.
+        """
+        given = {"foot_rise_ratio": foot_rise_ratio, "single_support_duration": single_support}
+        return cls(**{name: value for name, value in given.items() if value is not None})
+
     @property
     def step_duration(self) -> float:
         """One step: single plus double support [s]."""
