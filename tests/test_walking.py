@@ -7,6 +7,8 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from biped.episodes import run_walk
 from biped.kinematics import load_placo_robot
@@ -847,9 +849,9 @@ def test_a_support_toe_that_slides_while_bearing_is_felt_anew(walker):
     from the foot's (the toe offset nearest its last one, -2 mm), beyond slip_tolerance,
     so it is felt anew at 0.030 - 0.002 = 0.028 m; the others keep theirs. A drift common
     to all toes (1 mm) re-feels none. Of two toes that disagree, the one nearer the last
-    offset is kept; so it is of a pair sliding together against the rest (a median of
-    four would fall between them, 6 mm from each, and re-feel all four; of three it
-    would re-feel the toe that stood still)."""
+    offset is kept; so it is of a pair sliding together against the other pair (a median
+    of four would fall between them, 6 mm from each, and re-feel all four). Of three
+    toes, the pair that agrees is kept against the third (``_foot_offset``)."""
     tol = walker.landing_params.slip_tolerance
     assert tol < 0.012
     walker._toe_offset["right"] = -0.002
@@ -875,11 +877,63 @@ def test_a_support_toe_that_slides_while_bearing_is_felt_anew(walker):
     walker._fill_felt_toes(pair, "right")
     np.testing.assert_allclose(walker.felt_toes["right"], [0.028, 0.028, 0.0, 0.0], atol=1e-12)
     assert walker._toe_offset["right"] == pytest.approx(-0.003, abs=1e-12)
-    # Three bear, two of them slid: the heel that stood still keeps its felt height.
+    # Three bear and a pair agrees (offset +9 mm): the pair's offset is the foot's, and
+    # the heel, 12 mm off it, is felt anew at 0.003 + 0.009 = 0.012 m.
     walker.felt_toes["right"] = np.array([0.040, 0.040, 0.000, np.nan])
     three = _stance_estimate([100.0, 100.0, 200.0, 0.0], [0.031, 0.031, 0.003, 0.0])
     walker._fill_felt_toes(three, "right")
-    np.testing.assert_allclose(walker.felt_toes["right"][:3], [0.028, 0.028, 0.0], atol=1e-12)
+    np.testing.assert_allclose(walker.felt_toes["right"][:3], [0.040, 0.040, 0.012], atol=1e-12)
+    assert walker._toe_offset["right"] == pytest.approx(0.009, abs=1e-12)
+
+
+def test_a_toe_rolling_over_a_corner_does_not_carry_the_foot_offset(walker):
+    """Seed 42 of the 4 cm fields, its 13th landing, in numbers: a foot stands on one level
+    (every toe felt at 0.020 m, the odometry 4 mm low: offset +4 mm). Its front-left toe,
+    bearing most of the load, rolls over a corner; the estimator's base follows it, so in
+    the odometry that toe stays put (offset +4 mm, the last one) and the three that stand
+    still rise 3.5 mm together (offsets +0.5 mm). Three toes agree: their offset is the
+    foot's, and the rolling toe is felt anew at 0.016 + 0.0005 = 0.0165 m. (The nearest
+    offset alone kept +4 mm and re-felt the three at 0.0235 m, 3.5 mm above their ground.)
+    """
+    walker._toe_offset["right"] = 0.004
+    walker.felt_toes["right"] = np.full(4, 0.020)
+    rolled = _stance_estimate([200.0, 40.0, 60.0, 60.0], [0.016, 0.0195, 0.0195, 0.0195])
+    walker._fill_felt_toes(rolled, "right")
+    np.testing.assert_allclose(walker.felt_toes["right"], [0.0165, 0.020, 0.020, 0.020], atol=1e-12)
+    assert walker._toe_offset["right"] == pytest.approx(0.0005, abs=1e-12)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    offsets=st.lists(st.floats(-0.02, 0.02, allow_nan=False), min_size=1, max_size=4),
+    last=st.floats(-0.02, 0.02, allow_nan=False),
+    drift=st.floats(-0.01, 0.01, allow_nan=False),
+)
+def test_the_foot_offset_is_a_toe_offset_that_moves_with_the_drift(offsets, last, drift):
+    """Invariants of ``_foot_offset``: the result is one of the toes' offsets, with at
+    least as many toes within the tolerance of it as of any other; when every toe agrees
+    it is the one nearest the last offset; and a drift common to every toe and to the last
+    offset moves it by that drift (up to rounding, where two toes tie)."""
+    from walking.controller import _foot_offset
+
+    tol = 0.003
+    o = np.array(offsets)
+    result = _foot_offset(o, last, tol)
+    assert result in o
+
+    def agree(x: float) -> int:
+        return int(np.sum(np.abs(o - x) <= tol))
+
+    assert agree(result) == max(agree(x) for x in o)
+    if np.ptp(o) <= tol:
+        assert abs(result - last) == pytest.approx(np.min(np.abs(o - last)), abs=1e-15)
+    # Toes whose agreement counts change under rounding are left out of the drift check.
+    margins = np.abs(np.abs(o[:, None] - o[None, :]) - tol)
+    gaps = np.abs(np.abs(o - last)[:, None] - np.abs(o - last)[None, :])
+    np.fill_diagonal(gaps, np.inf)
+    if margins.min() > 1e-9 and gaps.min() > 1e-9:
+        shifted = _foot_offset(o + drift, last + drift, tol)
+        assert shifted == pytest.approx(result + drift, abs=1e-12)
 
 
 def _toe_heights(walker, roll: float, pitch: float) -> np.ndarray:

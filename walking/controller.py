@@ -50,6 +50,35 @@ def _loaded_toes(estimate: RobotEstimate, side: str, min_toe_load: float = 10.0)
     return np.asarray(estimate.feet[side].forces, dtype=float) > min_toe_load
 
 
+def _foot_offset(offsets: NDArray, last: float, tolerance: float) -> float:
+    """The offset ``felt − z`` shared by a support foot's toes that stand still [m].
+
+    The odometry's drift is common to the foot, so the toes that stand still have offsets
+    that agree: the offset is that of the toe with the most toes within ``tolerance`` of
+    its own, itself included; of toes with equally many, the one nearest the foot's last
+    offset ``last`` (the toes that stood still share it, up to a fraction of a millimetre
+    of drift a step).
+
+    The nearest offset alone, the rule before this one, followed a toe that rolled over a
+    corner while it bore most of the load: the estimator's base follows the most loaded
+    toes, so that toe keeps its offset in the odometry while the three that stand still
+    appear to move together; they were re-felt, 3.6 mm high (seed 42 of the 4 cm fields,
+    its 13th landing). Over seeds 0–79 of those fields with the stance reference (whose
+    walks a felt-ground rule leaves unchanged), the level toes felt more than 3 mm off fell
+    from 9.8 % of 17941 to 3.7 %. Of three toes, a pair that agrees wins over the third:
+    more often the pair stood still than slid together.
+
+    Args:
+        offsets: The offsets of the foot's bearing, felt toes [m].
+        last: The foot's last offset [m].
+        tolerance: ``LandingParams.slip_tolerance`` [m].
+    """
+    agree = np.sum(np.abs(offsets[:, None] - offsets[None, :]) <= tolerance, axis=1)
+    best = agree == agree.max()
+    candidates = offsets[best]
+    return float(candidates[np.argmin(np.abs(candidates - last))])
+
+
 def _weighted_height(heights: NDArray, forces: NDArray, mask: NDArray) -> float | None:
     """Load-weighted mean of ``heights`` over ``mask`` (None: under two toes)."""
     mask = mask & np.isfinite(heights)
@@ -494,12 +523,13 @@ class WalkingController:
         A toe that moves against the ground while it bears (it slides down a step's riser,
         or rolls over a corner) is felt anew too. Every toe that stands still on the ground
         has the same offset ``felt − z`` (the odometry's drift, common to the foot); the
-        foot's offset is the loaded toe's offset nearest the foot's last one, and a toe
-        whose own offset is more than ``slip_tolerance`` from it is re-felt with it. (A
-        median of the toes' offsets, tried first, is fooled by a pair of toes sliding
-        together: of four it falls between the pair and the rest, of three it re-feels
-        the toe that stood still.) Without this a toe that slid on a corner kept its felt
-        height, and every toe felt after it, and every later landing, inherited its error.
+        foot's offset is the one most of its loaded toes agree on, of equal groups the one
+        nearest the foot's last offset (:func:`_foot_offset`), and a toe whose own offset
+        is more than ``slip_tolerance`` from it is re-felt with it. (A median of the toes'
+        offsets, tried first, is fooled by a pair of toes sliding together: of four it
+        falls between the pair and the rest.) Without this a toe that slid on a corner
+        kept its felt height, and every toe felt after it, and every later landing,
+        inherited its error.
         """
         felt = self.felt_toes[side]
         forces = np.asarray(estimate.feet[side].forces, dtype=float)
@@ -532,9 +562,7 @@ class WalkingController:
         felt = self.felt_toes[side]
         z = estimate.contacts[side][:, 2]
         offsets = felt[known] - z[known]
-        # The toes that stand still share the foot's last offset (the odometry drifts by
-        # fractions of a millimetre a step): the toe offset nearest it is the foot's.
-        offset = float(offsets[np.argmin(np.abs(offsets - self._toe_offset[side]))])
+        offset = _foot_offset(offsets, self._toe_offset[side], self.landing_params.slip_tolerance)
         self._toe_offset[side] = offset
         slipped = np.zeros_like(known)
         slipped[known] = np.abs(offsets - offset) > self.landing_params.slip_tolerance
