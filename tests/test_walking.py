@@ -846,7 +846,7 @@ def test_a_support_toe_that_slides_while_bearing_is_felt_anew(walker):
     """A foot straddles a step's edge: front toes felt on the top (0.040 m), rear toes on
     the lower level (0.000 m), the odometry 2 mm high (offset felt - z = -2 mm). The front
     left toe slides 12 mm down the riser, still bearing: its offset (+10 mm) is 12 mm
-    from the foot's (the toe offset nearest its last one, -2 mm), beyond slip_tolerance,
+    from the foot's (the -2 mm that its other three toes agree on), beyond slip_tolerance,
     so it is felt anew at 0.030 - 0.002 = 0.028 m; the others keep theirs. A drift common
     to all toes (1 mm) re-feels none. Of two toes that disagree, the one nearer the last
     offset is kept; so it is of a pair sliding together against the other pair (a median
