@@ -74,7 +74,8 @@ class GroundContacts:
 
         1 for a toe on level ground; near 0 for a toe pressed against a step's riser, whose
         contact sits level with the toe sphere's centre rather than under it (a toe felt
-        there reads about one sphere radius below its contact). NaN for a toe not
+        there reads about one sphere radius below its contact). Of a toe with several
+        contacts, the one that bears it (see :meth:`toe_heights`). NaN for a toe not
         touching the ground, or when the normals were not read.
         """
         if self.normals is None:
@@ -82,21 +83,30 @@ class GroundContacts:
         return self._by_toe(self.normals[:, 2])
 
     def toe_heights(self) -> dict[str, NDArray]:
-        """Per foot, the height of each toe's ground contact (``TOES`` order) [m].
+        """Per foot, the height of the ground each toe stands on (``TOES`` order) [m].
 
-        NaN for a toe not touching the ground.
+        The height of the toe's contact that bears the most vertical force: a toe standing
+        on a foothold beside a higher one's riser touches both, its foothold under it and
+        the riser level with its sphere's centre (a newton or so of friction); it stands on
+        the foothold. NaN for a toe not touching the ground.
         """
         return self._by_toe(self.positions[:, 2])
 
     def _by_toe(self, values: NDArray) -> dict[str, NDArray]:
-        """One value per contact, spread over the feet's toes (``TOES`` order).
+        """One value per toe, spread over the feet (``TOES`` order): its bearing contact's.
 
-        NaN where no contact is that toe's.
+        Of a toe's contacts, the value of the one with the largest vertical force (the
+        first of equal ones); NaN where no contact is that toe's.
         """
         out = {side: np.full(len(TOES), np.nan) for side in FOOT_SIDES}
-        for toe, value in zip(self.toes, values, strict=True):
-            if toe is not None:
+        load = {side: np.full(len(TOES), -np.inf) for side in FOOT_SIDES}
+        for toe, value, force in zip(self.toes, values, self.forces, strict=True):
+            if toe is None:
+                continue
+            fz = abs(float(force[2]))
+            if fz > load[toe[0]][toe[1]]:
                 out[toe[0]][toe[1]] = float(value)
+                load[toe[0]][toe[1]] = fz
         return out
 
 

@@ -209,6 +209,38 @@ def test_toe_normals_z_are_each_toes_contact_normal():
     assert all(np.isnan(unread.toe_normals_z()[side]).all() for side in ("left", "right"))
 
 
+@pytest.mark.parametrize("riser_last", [True, False])
+def test_a_toe_beside_a_riser_stands_on_the_contact_that_bears_it(riser_last):
+    """A toe with two contacts stands on the one with the larger vertical force: seed 56
+    of the 4 cm fields (stance reference), landing 48, left toe 1 stood on its foothold at
+    30.73 mm with 27.8 N and touched a higher foothold's riser level with its sphere's
+    centre, 35.67 mm, with 1.1 N (its normal horizontal). Felt at 30.67 mm it was right;
+    scored against whichever contact MuJoCo listed last (the riser) it read 5.0 mm off,
+    one sphere radius. The order of the contacts does not matter; a toe that touches only
+    a riser keeps that contact, and the foot's force sums both."""
+    from biped.truth import GroundContacts
+
+    floor = ([0.0, 0.0, 0.03073], [0.0, 0.0, 27.8], [0.0, 0.0, 1.0])
+    riser = ([0.005, 0.0, 0.03567], [-3.0, 0.0, 1.1], [-1.0, 0.0, 0.0])
+    alone = ([0.2, 0.0, 0.05], [-2.0, 0.0, 11.2], [-1.0, 0.0, 0.0])  # right toe 3
+    pair = [floor, riser] if riser_last else [riser, floor]
+    rows = [*pair, alone]
+    contacts = GroundContacts(
+        positions=np.array([r[0] for r in rows]),
+        forces=np.array([r[1] for r in rows]),
+        toes=(("left", 1), ("left", 1), ("right", 3)),
+        touches_above_shanks=False,
+        normals=np.array([r[2] for r in rows]),
+    )
+    heights, normals_z = contacts.toe_heights(), contacts.toe_normals_z()
+    assert heights["left"][1] == pytest.approx(0.03073, abs=1e-12)
+    assert normals_z["left"][1] == pytest.approx(1.0, abs=1e-12)
+    assert heights["right"][3] == pytest.approx(0.05, abs=1e-12)
+    assert normals_z["right"][3] == pytest.approx(0.0, abs=1e-12)
+    assert np.isnan(heights["left"][[0, 2, 3]]).all()
+    assert contacts.feet()["left"][0] == pytest.approx(27.8 + 1.1, abs=1e-9)
+
+
 def test_unsensed_force_is_the_vertical_force_off_the_toes():
     """GroundContacts.unsensed_force: |f_z| summed over the contacts that are no toe's (an
     ankle resting on a step's corner, whose load the springs cannot measure); the toes'

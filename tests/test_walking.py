@@ -903,6 +903,78 @@ def test_a_toe_rolling_over_a_corner_does_not_carry_the_foot_offset(walker):
     assert walker._toe_offset["right"] == pytest.approx(0.0005, abs=1e-12)
 
 
+def test_of_two_toes_that_disagree_the_one_that_slid_down_is_felt_anew(walker):
+    """Seed 19 of the 4 cm fields with the stance reference, before its 57th landing, in
+    numbers: a left stance foot bears on toe 1, on a foothold's corner (felt 0.1240 m), and
+    toe 2 on the level below (felt 0.1123 m). Toe 1 slides down off the corner with most of
+    the load; the odometry follows it, so toe 1 keeps the last offset (+15.1 mm) and toe 2,
+    standing still, appears to rise: its offset falls to +11.4 mm. Neither agrees with the
+    other; a bearing toe slides down, never up, so the lower offset is the foot's: toe 2
+    keeps its height and toe 1 is felt anew at 0.1089 + 0.0114 = 0.1203 m, 3.7 mm down.
+    (The offset nearest the last, the rule before, re-felt toe 2 at 0.1009 + 0.0151 =
+    0.1160 m, 3.7 mm high, and every later landing was measured against it: 3.1 mm on the
+    field.)"""
+    walker._reset_toe_memory("right")
+    walker._toe_offset["right"] = 0.0151
+    walker.felt_toes["right"] = np.array([np.nan, 0.1240, 0.1123, np.nan])
+    sliding = _stance_estimate([0.0, 159.0, 109.0, 0.0], [0.0, 0.1089, 0.1009, 0.0])
+    walker._fill_felt_toes(sliding, "right")
+    np.testing.assert_allclose(walker.felt_toes["right"][1:3], [0.1203, 0.1123], atol=1e-12)
+    assert walker._toe_offset["right"] == pytest.approx(0.0114, abs=1e-12)
+
+
+def test_a_lone_toe_that_slid_does_not_carry_the_foot_offset(walker):
+    """Seed 28 of the 4 cm fields with the stance reference, its 49th landing, in numbers:
+    the right foot's landing was felt on toes 0 and 3 (0.13075 and 0.12738 m) with the
+    stance foot's offset, +12.6 mm. By the support's start toe 0 bears no more, and toe 3,
+    the lone bearing felt toe, has slid 13.1 mm down a riser; toes 1 and 2 bear newly.
+    No two toes agree and toe 3's offset (+25.7 mm) is 13.1 mm above the last: the last is
+    kept, toe 3 is felt anew at 0.10168 + 0.0126 = 0.11428 m, and toes 1 and 2 at their
+    height plus 12.6 mm. (Taking toe 3's offset felt every later toe 13.1 mm high, for the
+    rest of the course.) A lone toe within slip_tolerance of the last moves the offset
+    with the drift, and so does one below it (a bearing toe does not rise: the odometry
+    moved); a lone toe that re-landed after a flight takes its own offset, the flight's
+    drift (10 mm here), as before."""
+    walker._reset_toe_memory("right")
+    walker._toe_offset["right"] = 0.0126
+    walker.felt_toes["right"] = np.array([0.13075, np.nan, np.nan, 0.12738])
+    slid = _stance_estimate([0.0, 100.0, 100.0, 200.0], [0.1180, 0.1182, 0.0845, 0.10168])
+    walker._fill_felt_toes(slid, "right")
+    np.testing.assert_allclose(
+        walker.felt_toes["right"], [0.13075, 0.1308, 0.0971, 0.11428], atol=1e-12
+    )
+    assert walker._toe_offset["right"] == pytest.approx(0.0126, abs=1e-12)
+    # The same toe 2 mm off the last offset (drift, within slip_tolerance) sets it.
+    walker._reset_toe_memory("right")
+    walker._toe_offset["right"] = 0.0126
+    walker.felt_toes["right"] = np.array([0.13075, np.nan, np.nan, 0.12738])
+    drifted = _stance_estimate([0.0, 0.0, 0.0, 200.0], [0.1180, 0.1182, 0.0845, 0.11278])
+    walker._fill_felt_toes(drifted, "right")
+    assert walker._toe_offset["right"] == pytest.approx(0.0146, abs=1e-12)
+    np.testing.assert_allclose(walker.felt_toes["right"][[0, 3]], [0.13075, 0.12738], atol=1e-12)
+    # A lone toe 4 mm below the last offset (the odometry followed a toe that slid off a
+    # corner and unloaded): it stood still, and its offset is the foot's.
+    walker._reset_toe_memory("right")
+    walker._toe_offset["right"] = 0.0151
+    walker.felt_toes["right"] = np.array([np.nan, np.nan, 0.1123, np.nan])
+    walker._fill_felt_toes(
+        _stance_estimate([0.0, 0.0, 116.0, 0.0], [0.0, 0.0, 0.1013, 0.0]), "right"
+    )
+    assert walker._toe_offset["right"] == pytest.approx(0.0110, abs=1e-12)
+    assert walker.felt_toes["right"][2] == pytest.approx(0.1123, abs=1e-12)
+    # A lone toe that re-landed 10 mm high in the odometry after a flight: its offset.
+    walker.felt_toes["right"] = np.full(4, 0.040)
+    walker._toe_offset["right"] = 0.0
+    walker._reset_toe_memory("right")
+    walker._fill_felt_toes(_stance_estimate([100.0] * 4, [0.040] * 4), "right")
+    for _ in range(5):  # a flight: every felt toe forgotten
+        walker._fill_felt_toes(_stance_estimate([0.0] * 4, [0.050] * 4), "right")
+    assert np.isnan(walker.felt_toes["right"]).all()
+    walker._fill_felt_toes(_stance_estimate([100.0, 0.0, 0.0, 0.0], [0.050] * 4), "right")
+    assert walker.felt_toes["right"][0] == pytest.approx(0.040, abs=1e-12)
+    assert walker._toe_offset["right"] == pytest.approx(-0.010, abs=1e-12)
+
+
 @settings(max_examples=200, deadline=None)
 @given(
     offsets=st.lists(st.floats(-0.02, 0.02, allow_nan=False), min_size=1, max_size=4),
@@ -911,9 +983,12 @@ def test_a_toe_rolling_over_a_corner_does_not_carry_the_foot_offset(walker):
 )
 def test_the_foot_offset_is_a_toe_offset_that_moves_with_the_drift(offsets, last, drift):
     """Invariants of ``_foot_offset``: the result is one of the toes' offsets, with at
-    least as many toes within the tolerance of it as of any other; when every toe agrees
-    it is the one nearest the last offset; and a drift common to every toe and to the last
-    offset moves it by that drift (up to rounding, where two toes tie)."""
+    least as many toes within the tolerance of it as of any other, and within the
+    tolerance of the lowest of those; when every toe agrees it is the one nearest the last
+    offset; and a drift common to every toe and to the last offset moves it by that drift
+    (up to rounding, where two toes tie). With ``keep_last`` it is the same, except that
+    where no two toes agree and all are more than the tolerance above the last offset it
+    is the last offset."""
     from walking.controller import _foot_offset
 
     tol = 0.003
@@ -925,6 +1000,13 @@ def test_the_foot_offset_is_a_toe_offset_that_moves_with_the_drift(offsets, last
         return int(np.sum(np.abs(o - x) <= tol))
 
     assert agree(result) == max(agree(x) for x in o)
+    # Of the best-agreeing toes, none more than the tolerance below it (the lowest group).
+    best = o[[agree(x) == agree(result) for x in o]]
+    assert result <= best.min() + tol
+    # keep_last: the last offset where no two toes agree and all are above it.
+    kept = _foot_offset(o, last, tol, keep_last=True)
+    alone = max(agree(x) for x in o) == 1 and np.min(o - last) > tol
+    assert kept == (last if alone else result)
     if np.ptp(o) <= tol:
         assert abs(result - last) == pytest.approx(np.min(np.abs(o - last)), abs=1e-15)
     # Toes whose agreement counts change under rounding are left out of the drift check.

@@ -50,32 +50,51 @@ def _loaded_toes(estimate: RobotEstimate, side: str, min_toe_load: float = 10.0)
     return np.asarray(estimate.feet[side].forces, dtype=float) > min_toe_load
 
 
-def _foot_offset(offsets: NDArray, last: float, tolerance: float) -> float:
+def _foot_offset(offsets: NDArray, last: float, tolerance: float, keep_last: bool = False) -> float:
     """The offset ``felt − z`` shared by a support foot's toes that stand still [m].
 
     The odometry's drift is common to the foot, so the toes that stand still have offsets
     that agree: the offset is that of the toe with the most toes within ``tolerance`` of
-    its own, itself included; of toes with equally many, the one nearest the foot's last
-    offset ``last`` (the toes that stood still share it, up to a fraction of a millimetre
-    of drift a step).
+    its own, itself included. Of toes with equally many whose offsets disagree (more than
+    ``tolerance`` apart), the lowest group's: a bearing toe slides down off a corner or a
+    riser far more often than it climbs, and a toe that slid down has the higher offset,
+    whichever toe the odometry followed (in the odometry it stays put while the others
+    appear to rise, or it sinks). Of those, the
+    one nearest the foot's last offset ``last`` (the toes that stood still share it, up to
+    a fraction of a millimetre of drift a step).
 
-    The nearest offset alone, the rule before this one, followed a toe that rolled over a
-    corner while it bore most of the load: the estimator's base follows the most loaded
-    toes, so that toe keeps its offset in the odometry while the three that stand still
-    appear to move together; they were re-felt, 3.6 mm high (seed 42 of the 4 cm fields,
-    its 13th landing). Over seeds 0–79 of those fields with the stance reference (whose
-    walks a felt-ground rule leaves unchanged), the level toes felt more than 3 mm off fell
-    from 9.8 % of 17941 to 3.7 %. Of three toes, a pair that agrees wins over the third:
-    more often the pair stood still than slid together.
+    The nearest offset alone, the first rule, followed a toe that rolled over a corner
+    while it bore most of the load: the estimator's base follows the most loaded toes, so
+    that toe keeps its offset in the odometry while the three that stand still appear to
+    move together; they were re-felt, 3.6 mm high (seed 42 of the 4 cm fields, its 13th
+    landing). Over seeds 0–79 of those fields with the stance reference (whose walks a
+    felt-ground rule leaves unchanged), the level toes felt more than 3 mm off fell from
+    9.8 % of 17941 to 3.7 %. Of three toes, a pair that agrees wins over the third: more
+    often the pair stood still than slid together. Of two toes, the nearest offset still
+    followed the one sliding off a corner with the load, and the one standing still was
+    re-felt 3.1 mm high (seed 19 with the stance reference, before its 57th landing).
+
+    With ``keep_last``, toes of which no two agree and all sit more than ``tolerance``
+    above the last offset have all slid down: the last offset is kept. A foot's last
+    offset is its own of the period before, or, at the start of its support, the one its
+    landing was felt with; the odometry drifts a fraction of a millimetre in that time.
+    Without it a lone bearing toe that slid down a step's riser between the landing's felt
+    snapshot and the support's start carried its slide into the foot's offset, and every
+    toe felt after it sat that far high (13 mm on seed 28 of the 4 cm fields with the
+    stance reference, its 49th landing, for the rest of the course). Not after a flight,
+    through which the odometry drifts (:meth:`WalkingController._relanded_toes`).
 
     Args:
         offsets: The offsets of the foot's bearing, felt toes [m].
         last: The foot's last offset [m].
         tolerance: ``LandingParams.slip_tolerance`` [m].
+        keep_last: Keep ``last`` when no two toes agree and all are above it.
     """
     agree = np.sum(np.abs(offsets[:, None] - offsets[None, :]) <= tolerance, axis=1)
-    best = agree == agree.max()
-    candidates = offsets[best]
+    if keep_last and agree.max() == 1 and float(np.min(offsets - last)) > tolerance:
+        return float(last)
+    candidates = offsets[agree == agree.max()]
+    candidates = candidates[candidates <= candidates.min() + tolerance]  # the lowest group
     return float(candidates[np.argmin(np.abs(candidates - last))])
 
 
@@ -523,8 +542,10 @@ class WalkingController:
         A toe that moves against the ground while it bears (it slides down a step's riser,
         or rolls over a corner) is felt anew too. Every toe that stands still on the ground
         has the same offset ``felt − z`` (the odometry's drift, common to the foot); the
-        foot's offset is the one most of its loaded toes agree on, of equal groups the one
-        nearest the foot's last offset (:func:`_foot_offset`), and a toe whose own offset
+        foot's offset is the one most of its loaded toes agree on, of equal groups that
+        disagree the lowest, then the one nearest the foot's last offset; a lone toe that
+        sits above the last offset by more than ``slip_tolerance`` keeps the last
+        (:func:`_foot_offset`), and a toe whose own offset
         is more than ``slip_tolerance`` from it is re-felt with it. (A median of the toes'
         offsets, tried first, is fooled by a pair of toes sliding together: of four it
         falls between the pair and the rest.) Without this a toe that slid on a corner
@@ -538,17 +559,26 @@ class WalkingController:
         felt[gone] = np.nan
         loaded = _loaded_toes(estimate, side)
         known = loaded & np.isfinite(felt)
-        if not known.any():
+        relanded = not known.any()
+        if relanded:
             known = self._relanded_toes(estimate, side, loaded)
         if known.any():
-            self._refeel_toes(estimate, side, forces, known, loaded & ~np.isfinite(felt))
+            self._refeel_toes(
+                estimate, side, forces, known, loaded & ~np.isfinite(felt), not relanded
+            )
         # Where each bearing, felt toe stands now, for a re-landing after a bounce.
         bearing = loaded & np.isfinite(felt)
         self._last_felt[side][bearing] = felt[bearing]
         self._last_contact[side][bearing] = estimate.contacts[side][bearing]
 
     def _refeel_toes(
-        self, estimate: RobotEstimate, side: str, forces: NDArray, known: NDArray, new: NDArray
+        self,
+        estimate: RobotEstimate,
+        side: str,
+        forces: NDArray,
+        known: NDArray,
+        new: NDArray,
+        keep_last: bool = True,
     ) -> None:
         """Feel a support foot's new and slipped toes with its offset (its known toes').
 
@@ -558,11 +588,15 @@ class WalkingController:
             forces: The foot's toe loads (``TOES`` order) [N].
             known: Its bearing toes already felt.
             new: Its bearing toes not felt.
+            keep_last: Keep the foot's last offset when no two known toes agree and all
+                sit above it (:func:`_foot_offset`); not for toes that re-landed.
         """
         felt = self.felt_toes[side]
         z = estimate.contacts[side][:, 2]
         offsets = felt[known] - z[known]
-        offset = _foot_offset(offsets, self._toe_offset[side], self.landing_params.slip_tolerance)
+        offset = _foot_offset(
+            offsets, self._toe_offset[side], self.landing_params.slip_tolerance, keep_last
+        )
         self._toe_offset[side] = offset
         slipped = np.zeros_like(known)
         slipped[known] = np.abs(offsets - offset) > self.landing_params.slip_tolerance
