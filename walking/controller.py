@@ -59,9 +59,9 @@ def _foot_offset(offsets: NDArray, last: float, tolerance: float, keep_last: boo
     ``tolerance`` apart), the lowest group's: a bearing toe slides down off a corner or a
     riser far more often than it climbs, and a toe that slid down has the higher offset,
     whichever toe the odometry followed (in the odometry it stays put while the others
-    appear to rise, or it sinks). Of those, the
-    one nearest the foot's last offset ``last`` (the toes that stood still share it, up to
-    a fraction of a millimetre of drift a step).
+    appear to rise, or it sinks). Of those, the one nearest the foot's last offset
+    ``last`` (the toes that stood still share it, up to a fraction of a millimetre of
+    drift a step).
 
     The nearest offset alone, the first rule, followed a toe that rolled over a corner
     while it bore most of the load: the estimator's base follows the most loaded toes, so
@@ -545,12 +545,11 @@ class WalkingController:
         foot's offset is the one most of its loaded toes agree on, of equal groups that
         disagree the lowest, then the one nearest the foot's last offset; a lone toe that
         sits above the last offset by more than ``slip_tolerance`` keeps the last
-        (:func:`_foot_offset`), and a toe whose own offset
-        is more than ``slip_tolerance`` from it is re-felt with it. (A median of the toes'
-        offsets, tried first, is fooled by a pair of toes sliding together: of four it
-        falls between the pair and the rest.) Without this a toe that slid on a corner
-        kept its felt height, and every toe felt after it, and every later landing,
-        inherited its error.
+        (:func:`_foot_offset`). A toe whose own offset is more than ``slip_tolerance`` from
+        the foot's is re-felt with it. (A median of the toes' offsets, tried first, is
+        fooled by a pair of toes sliding together: of four it falls between the pair and
+        the rest.) Without this a toe that slid on a corner kept its felt height, and every
+        toe felt after it, and every later landing, inherited its error.
         """
         felt = self.felt_toes[side]
         forces = np.asarray(estimate.feet[side].forces, dtype=float)
@@ -578,7 +577,7 @@ class WalkingController:
         forces: NDArray,
         known: NDArray,
         new: NDArray,
-        keep_last: bool = True,
+        keep_last: bool,
     ) -> None:
         """Feel a support foot's new and slipped toes with its offset (its known toes').
 
