@@ -770,24 +770,25 @@ def _bounce_clear(w, z_back, xy_shift=(0.0, 0.0)):
 def test_a_stance_foot_that_bounced_clear_takes_its_felt_toes_back_where_it_relands(walker):
     """A stance foot felt at 0.040 m bounces clear of the ground and all its felt toes are
     forgotten: with none left nothing could be felt again. It comes down where it stood,
-    the odometry 3 mm high after the flight (0.043 m; or 10 mm, as after a foot pivoted
-    on a corner with no toe bearing: within reland_drift, 12 mm, and reland_tolerance, 12
-    mm, in x and y): each toe takes its felt height back (0.040 m), so the foot's offset
-    measures the flight's drift (-3 mm, -10 mm) and the odometry correction cancels it.
-    Come down 15 mm lower or 15 mm aside, or with reland_tolerance 0, nothing is taken back.
+    the odometry 3 mm high after the flight (0.043 m; or 10 mm, or 14 mm as through the
+    flights of seeds 148 and 190 of the 4 cm fields with the stance reference: four toes
+    that agree, within reland_pair_drift, 20 mm, and reland_pair_tolerance, 25 mm, in x
+    and y): each toe takes its felt height back (0.040 m), so the foot's offset measures
+    the flight's drift (-3, -10, -14 mm) and the odometry correction cancels it. Come
+    down 25 mm lower or 30 mm aside, or with reland_tolerance 0, nothing is taken back.
     """
     from walking import WalkingController
     from walking.landing import LandingParams
 
     p = walker.landing_params
-    assert p.reland_tolerance == pytest.approx(0.012)
-    assert p.reland_drift == pytest.approx(0.012)
-    for drift in (0.003, 0.010):
+    assert p.reland_pair_tolerance == pytest.approx(0.025)
+    assert p.reland_pair_drift == pytest.approx(0.020)
+    for drift in (0.003, 0.010, 0.014):
         back = _bounce_clear(walker, 0.040 + drift)
         np.testing.assert_allclose(walker.felt_toes["right"], [0.040] * 4, atol=1e-12)
         assert walker._toe_offset["right"] == pytest.approx(-drift, abs=1e-12)
         assert walker._odometry_correction(back, "right") == pytest.approx(-drift, abs=1e-12)
-    for z_back, xy_shift in ((0.025, (0.0, 0.0)), (0.040, (0.015, 0.0)), (0.040, (0.0, -0.015))):
+    for z_back, xy_shift in ((0.015, (0.0, 0.0)), (0.040, (0.030, 0.0)), (0.040, (0.0, -0.030))):
         back = _bounce_clear(walker, z_back, xy_shift)
         assert np.isnan(walker.felt_toes["right"]).all(), (z_back, xy_shift)
         assert walker._odometry_correction(back, "right") is None
@@ -814,6 +815,50 @@ def test_a_relanded_foot_takes_the_drift_its_most_toes_agree_on(walker):
     assert walker._odometry_correction(back, "right") == pytest.approx(-0.008, abs=1e-12)
     _bounce_clear(walker, [0.048, 0.048, 0.036, 0.036])
     np.testing.assert_allclose(walker.felt_toes["right"], [0.052, 0.052, 0.040, 0.040], atol=1e-12)
+
+
+def test_a_lone_toe_relands_within_12_mm_and_toes_that_agree_within_the_pair_bounds(walker):
+    """Seeds 190 and 165 of the 4 cm fields with the stance reference, in numbers. A stance
+    foot felt at 0.040 m on four toes bounces clear; its two front toes come down together
+    14 mm low in the odometry (its drift through the flight):
+    beyond reland_drift (12 mm) but within reland_pair_drift (20 mm) for two toes that
+    agree, so both take their felt heights back and the foot's offset is the drift (+14
+    mm). The same foot with only its rear-left toe down, 14.5 mm low (it slid down a
+    riser), takes nothing back: a lone toe that far from where it bore has moved (taken
+    back, it would have been felt 14.5 mm high). 10 mm low, a lone toe is taken back.
+    Two toes 20 mm aside in x (the drift of a flight whose held foot bounced, seed 4),
+    within reland_pair_tolerance (25 mm), are taken back; a lone one is not."""
+    from walking.landing import LandingParams
+
+    p = walker.landing_params
+    assert (p.reland_drift, p.reland_pair_drift) == pytest.approx((0.012, 0.020))
+    assert (p.reland_tolerance, p.reland_pair_tolerance) == pytest.approx((0.012, 0.025))
+    cases = [  # (loads, toe heights after the flight, xy shift, toes taken back)
+        ([100.0, 100.0, 0.0, 0.0], 0.026, (0.0, 0.0), [True, True, False, False]),
+        ([0.0, 0.0, 100.0, 0.0], 0.0255, (0.0, 0.0), [False] * 4),
+        ([0.0, 0.0, 100.0, 0.0], 0.030, (0.0, 0.0), [False, False, True, False]),
+        ([100.0, 100.0, 0.0, 0.0], 0.040, (-0.020, 0.0), [True, True, False, False]),
+        ([100.0, 0.0, 0.0, 0.0], 0.040, (-0.020, 0.0), [False] * 4),
+    ]
+    for loads, z_back, xy_shift, taken in cases:
+        walker.felt_toes["right"] = np.full(4, 0.040)
+        walker._toe_offset["right"] = 0.0
+        walker._reset_toe_memory("right")
+        walker._fill_felt_toes(_stance_estimate([100.0] * 4, [0.040] * 4), "right")
+        for _ in range(5):  # the flight: every felt toe forgotten
+            walker._fill_felt_toes(_stance_estimate([0.0] * 4, [0.050] * 4), "right")
+        assert np.isnan(walker.felt_toes["right"]).all()
+        back = _stance_estimate(loads, [z_back] * 4)
+        back.contacts["right"][:, :2] += xy_shift
+        walker._fill_felt_toes(back, "right")
+        np.testing.assert_array_equal(np.isfinite(walker.felt_toes["right"]), taken)
+        if any(taken):
+            np.testing.assert_allclose(walker.felt_toes["right"][taken], 0.040, atol=1e-12)
+            assert walker._toe_offset["right"] == pytest.approx(0.040 - z_back, abs=1e-12)
+    with pytest.raises(InvalidParameterError, match="reland_pair_drift"):
+        LandingParams(reland_pair_drift=-0.001)
+    with pytest.raises(InvalidParameterError, match="reland_pair_tolerance"):
+        LandingParams(reland_pair_tolerance=-0.001)
 
 
 def test_a_landing_foot_that_bounces_off_forgets_the_toes_it_felt(walker):
@@ -851,7 +896,8 @@ def test_a_support_toe_that_slides_while_bearing_is_felt_anew(walker):
     to all toes (1 mm) re-feels none. Of two toes that disagree, the one nearer the last
     offset is kept; so it is of a pair sliding together against the other pair (a median
     of four would fall between them, 6 mm from each, and re-feel all four). Of three
-    toes, the pair that agrees is kept against the third (``_foot_offset``)."""
+    toes, a pair that slid down together (front toes off a foothold's front edge) is felt
+    anew against the third that stood still (``_foot_offset``: the lowest offset)."""
     tol = walker.landing_params.slip_tolerance
     assert tol < 0.012
     walker._toe_offset["right"] = -0.002
@@ -877,13 +923,16 @@ def test_a_support_toe_that_slides_while_bearing_is_felt_anew(walker):
     walker._fill_felt_toes(pair, "right")
     np.testing.assert_allclose(walker.felt_toes["right"], [0.028, 0.028, 0.0, 0.0], atol=1e-12)
     assert walker._toe_offset["right"] == pytest.approx(-0.003, abs=1e-12)
-    # Three bear and a pair agrees (offset +9 mm): the pair's offset is the foot's, and
-    # the heel, 12 mm off it, is felt anew at 0.003 + 0.009 = 0.012 m.
+    # Three bear, and the front pair slid 12 mm down together (offsets +9 mm against the
+    # heel's -3 mm): the heel stood still, and the pair is felt anew at 0.031 - 0.003 =
+    # 0.028 m. (The offset most toes agree on, the rule before, kept the pair's and
+    # re-felt the heel 12 mm high, at 0.012 m: seed 128 of the 4 cm fields with the stance
+    # reference, before its 24th landing, felt 7 mm high to the course's end.)
     walker.felt_toes["right"] = np.array([0.040, 0.040, 0.000, np.nan])
     three = _stance_estimate([100.0, 100.0, 200.0, 0.0], [0.031, 0.031, 0.003, 0.0])
     walker._fill_felt_toes(three, "right")
-    np.testing.assert_allclose(walker.felt_toes["right"][:3], [0.040, 0.040, 0.012], atol=1e-12)
-    assert walker._toe_offset["right"] == pytest.approx(0.009, abs=1e-12)
+    np.testing.assert_allclose(walker.felt_toes["right"][:3], [0.028, 0.028, 0.000], atol=1e-12)
+    assert walker._toe_offset["right"] == pytest.approx(-0.003, abs=1e-12)
 
 
 def test_a_toe_rolling_over_a_corner_does_not_carry_the_foot_offset(walker):
@@ -982,27 +1031,25 @@ def test_a_lone_toe_that_slid_does_not_carry_the_foot_offset(walker):
     drift=st.floats(-0.01, 0.01, allow_nan=False),
 )
 def test_the_foot_offset_is_a_toe_offset_that_moves_with_the_drift(offsets, last, drift):
-    """Invariants of ``_foot_offset``: the result is one of the toes' offsets, with at
-    least as many toes within the tolerance of it as of any other, and within the
-    tolerance of the lowest of those; when every toe agrees it is the one nearest the last
-    offset; and a drift common to every toe and to the last offset moves it by that drift
-    (up to rounding, where two toes tie). With ``keep_last`` it is the same, except that
-    where no two toes agree and all are more than the tolerance above the last offset it
-    is the last offset."""
+    """Invariants of ``_foot_offset``: the result is one of the toes' offsets, within the
+    tolerance of the lowest (a bearing toe slides down, so the toes that stood still have
+    the lowest offsets), and of those the one nearest the last offset; a drift common to
+    every toe and to the last offset moves it by that drift (up to rounding, where two
+    toes tie). With ``keep_last`` it is the same, except that where no two toes agree and
+    all are more than the tolerance above the last offset it is the last offset."""
     from walking.controller import _foot_offset
 
     tol = 0.003
     o = np.array(offsets)
     result = _foot_offset(o, last, tol)
     assert result in o
+    assert result <= o.min() + tol
+    lowest = o[o <= o.min() + tol]
+    assert abs(result - last) == pytest.approx(np.min(np.abs(lowest - last)), abs=1e-15)
 
     def agree(x: float) -> int:
         return int(np.sum(np.abs(o - x) <= tol))
 
-    assert agree(result) == max(agree(x) for x in o)
-    # Of the best-agreeing toes, none more than the tolerance below it (the lowest group).
-    best = o[[agree(x) == agree(result) for x in o]]
-    assert result <= best.min() + tol
     # keep_last: the last offset where no two toes agree and all are above it.
     kept = _foot_offset(o, last, tol, keep_last=True)
     alone = max(agree(x) for x in o) == 1 and np.min(o - last) > tol

@@ -54,25 +54,22 @@ def _foot_offset(offsets: NDArray, last: float, tolerance: float, keep_last: boo
     """The offset ``felt − z`` shared by a support foot's toes that stand still [m].
 
     The odometry's drift is common to the foot, so the toes that stand still have offsets
-    that agree: the offset is that of the toe with the most toes within ``tolerance`` of
-    its own, itself included. Of toes with equally many whose offsets disagree (more than
-    ``tolerance`` apart), the lowest group's: a bearing toe slides down off a corner or a
-    riser far more often than it climbs, and a toe that slid down has the higher offset,
-    whichever toe the odometry followed (in the odometry it stays put while the others
-    appear to rise, or it sinks). Of those, the one nearest the foot's last offset
-    ``last`` (the toes that stood still share it, up to a fraction of a millimetre of
-    drift a step).
+    that agree. A bearing toe slides down off a corner or a riser; it does not climb. A
+    toe that slid down has the higher offset whichever toe the odometry followed: in the
+    odometry it sinks, or, when it bore most of the load and the estimator's base followed
+    it, it stays put while the toes that stand still appear to rise. So the offset is the
+    lowest group's: of the toes within ``tolerance`` of the lowest offset, the one nearest
+    the foot's last offset ``last`` (the toes that stood still share it, up to a fraction
+    of a millimetre of drift a step).
 
-    The nearest offset alone, the first rule, followed a toe that rolled over a corner
-    while it bore most of the load: the estimator's base follows the most loaded toes, so
-    that toe keeps its offset in the odometry while the three that stand still appear to
-    move together; they were re-felt, 3.6 mm high (seed 42 of the 4 cm fields, its 13th
-    landing). Over seeds 0–79 of those fields with the stance reference (whose walks a
-    felt-ground rule leaves unchanged), the level toes felt more than 3 mm off fell from
-    9.8 % of 17941 to 3.7 %. Of three toes, a pair that agrees wins over the third: more
-    often the pair stood still than slid together. Of two toes, the nearest offset still
-    followed the one sliding off a corner with the load, and the one standing still was
-    re-felt 3.1 mm high (seed 19 with the stance reference, before its 57th landing).
+    The rules before it: the nearest offset alone followed a toe that rolled over a corner
+    while it bore most of the load, and re-felt the three that stood still 3.6 mm high
+    (seed 42 of the 4 cm fields, its 13th landing); the offset most toes agree on (of
+    equal groups the lowest) followed a pair of front toes that slid together 4.7 mm down
+    off a foothold's front edge, and re-felt the heel that stood still 7 mm high, for the
+    rest of the course (seed 128 with the stance reference, before its 24th landing); of
+    two toes, the nearest offset followed the one sliding off a corner with the load
+    (seed 19 with the stance reference, before its 57th landing).
 
     With ``keep_last``, toes of which no two agree and all sit more than ``tolerance``
     above the last offset have all slid down: the last offset is kept. A foot's last
@@ -90,11 +87,11 @@ def _foot_offset(offsets: NDArray, last: float, tolerance: float, keep_last: boo
         tolerance: ``LandingParams.slip_tolerance`` [m].
         keep_last: Keep ``last`` when no two toes agree and all are above it.
     """
-    agree = np.sum(np.abs(offsets[:, None] - offsets[None, :]) <= tolerance, axis=1)
-    if keep_last and agree.max() == 1 and float(np.min(offsets - last)) > tolerance:
-        return float(last)
-    candidates = offsets[agree == agree.max()]
-    candidates = candidates[candidates <= candidates.min() + tolerance]  # the lowest group
+    if keep_last and float(np.min(offsets - last)) > tolerance:
+        agree = np.sum(np.abs(offsets[:, None] - offsets[None, :]) <= tolerance, axis=1)
+        if agree.max() == 1:
+            return float(last)
+    candidates = offsets[offsets <= offsets.min() + tolerance]  # the lowest group
     return float(candidates[np.argmin(np.abs(candidates - last))])
 
 
@@ -541,11 +538,11 @@ class WalkingController:
 
         A toe that moves against the ground while it bears (it slides down a step's riser,
         or rolls over a corner) is felt anew too. Every toe that stands still on the ground
-        has the same offset ``felt − z`` (the odometry's drift, common to the foot); the
-        foot's offset is the one most of its loaded toes agree on, of equal groups that
-        disagree the lowest, then the one nearest the foot's last offset; a lone toe that
-        sits above the last offset by more than ``slip_tolerance`` keeps the last
-        (:func:`_foot_offset`). A toe whose own offset is more than ``slip_tolerance`` from
+        has the same offset ``felt − z`` (the odometry's drift, common to the foot), and a
+        toe that slid down has a higher one: the foot's offset is the lowest group's, of it
+        the one nearest the foot's last offset; a lone toe that sits above the last offset
+        by more than ``slip_tolerance`` keeps the last (:func:`_foot_offset`). A toe whose
+        own offset is more than ``slip_tolerance`` from
         the foot's is re-felt with it. (A median of the toes' offsets, tried first, is
         fooled by a pair of toes sliding together: of four it falls between the pair and
         the rest.) Without this a toe that slid on a corner kept its felt height, and every
@@ -620,16 +617,24 @@ class WalkingController:
         A stance foot can bounce clear of the ground (both feet are in the air for tens of
         milliseconds after a hard landing), or roll off the corner it stood across: all its
         toes are forgotten, and with no felt toe it cannot be felt again, nor can the next
-        landing be measured against it; the odometry, which drifts through such a flight
-        (up to a centimetre when the foot pivots on a corner while no toe bears), then
-        carries the felt ground on. A toe that comes down where it last bore (within
-        ``reland_tolerance`` of that point in x and y, and ``reland_drift`` in height, as
-        the odometry saw it) is on the ground it was felt on: it takes its felt height
-        back, and with it the foot's offset is measured anew, so the drift of the flight
-        cancels. The drift is common to the toes that came down where they bore: the
-        largest group of toes whose height changes agree within ``slip_tolerance`` is taken
-        (of equal groups, the one with the least change); a toe outside it (it slipped off
-        an edge) is felt anew through them. Restored in ``felt_toes``.
+        landing be measured against it; the odometry, which drifts through such a flight,
+        then carries the felt ground on. A toe that comes down where it last bore, as the
+        odometry saw it, is on the ground it was felt on: it takes its felt height back,
+        and with it the foot's offset is measured anew, so the drift of the flight cancels.
+        The drift is common to the toes that came down where they bore: the largest group
+        of toes whose height changes agree within ``slip_tolerance`` is taken (of equal
+        groups, the one with the least change); a toe outside it (it slipped off an edge)
+        is felt anew through them. Restored in ``felt_toes``.
+
+        "Where it last bore": a lone toe within ``reland_tolerance`` of that point in x and
+        y and ``reland_drift`` in height (12 mm each); two or more toes that agree, within
+        ``reland_pair_tolerance`` (25 mm) and ``reland_pair_drift`` (20 mm). The odometry
+        drifts more than 12 mm through some flights (14 mm in height; 20 mm in x when the
+        held foot bounced off the ground: seeds 148, 190, 4 and 59 of the 4 cm fields with
+        the stance reference), and a foot that re-lands brings its toes down together, with
+        the same drift; a lone toe that far from where it bore has more often slid there
+        (seeds 35 and 165: 17.7 and 14.5 mm down a riser, taken back with 20 mm for every
+        toe).
 
         Returns:
             The toes that re-landed (bool, ``TOES`` order).
@@ -639,16 +644,19 @@ class WalkingController:
         if p.reland_tolerance <= 0 or not p.enabled:
             return none
         step = estimate.contacts[side] - self._last_contact[side]
-        near = np.all(np.abs(step[:, :2]) <= p.reland_tolerance, axis=1)
+        dxy = np.nan_to_num(np.max(np.abs(step[:, :2]), axis=1), nan=np.inf)
         dz = np.nan_to_num(step[:, 2], nan=np.inf)
-        candidates = loaded & near & np.isfinite(self._last_felt[side])
-        candidates &= np.abs(dz) <= p.reland_drift
-        if not candidates.any():
-            return none
+        candidates = loaded & np.isfinite(self._last_felt[side])
+        candidates &= (dxy <= p.reland_pair_tolerance) & (np.abs(dz) <= p.reland_pair_drift)
+        near = (dxy <= p.reland_tolerance) & (np.abs(dz) <= p.reland_drift)
         groups = [
             candidates & (np.abs(dz - dz[j]) <= p.slip_tolerance)
             for j in np.flatnonzero(candidates)
         ]
+        # A lone toe within the single toe's bounds; two or more that agree, the pair's.
+        groups = [g for g in groups if g.sum() >= 2 or (g & near).any()]
+        if not groups:
+            return none
         back = max(groups, key=lambda g: (int(g.sum()), -float(np.abs(dz[g]).mean())))
         self.felt_toes[side][back] = self._last_felt[side][back]
         return back

@@ -111,6 +111,11 @@ class LandingParams:
     # ... when it is also within this of that point in height: the odometry's drift
     # through the flight (up to 10 mm when the foot pivoted on a corner) [m]
     reland_drift: float = 0.012
+    # Two or more toes that re-land together with the same height change (within
+    # slip_tolerance): within this of where they bore in x and in y, ... [m]
+    reland_pair_tolerance: float = 0.025
+    # ... and this in height (the drift of a flight reaches 14 mm in height, 20 mm in x) [m]
+    reland_pair_drift: float = 0.02
     retilt_threshold: float = 0.03  # stance foot tilt error that re-takes its tilt [rad]
     retilt_time_constant: float = 0.03  # stance tilt following the measured one [s]
     roll_weight: float = 10.0  # a partly landed foot's roll against its pitch [-]
@@ -147,6 +152,8 @@ class LandingParams:
             "slip_tolerance",
             "reland_tolerance",
             "reland_drift",
+            "reland_pair_tolerance",
+            "reland_pair_drift",
         ):
             check_non_negative(name, getattr(self, name))
         for name in (
