@@ -749,11 +749,10 @@ def test_a_bouncing_foot_keeps_its_felt_toes_for_refeel_delay(walker):
         LandingParams(refeel_delay=-0.01)
 
 
-def _bounce_clear(w, z_back, xy_shift=(0.0, 0.0)):
+def _fly(w):
     """The right stance foot of ``w``, felt at 0.040 m on four toes (odometry 0.040 m),
     bounces clear: five 5 ms periods with no toe bearing forget every felt toe
-    (refeel_delay 20 ms). It comes down with its toes at ``z_back`` in the odometry [m],
-    moved by ``xy_shift`` [m]; returns the estimate it came down with."""
+    (refeel_delay 20 ms)."""
     w.felt_toes["right"] = np.full(4, 0.040)
     w._toe_offset["right"] = 0.0
     w._reset_toe_memory("right")
@@ -761,6 +760,13 @@ def _bounce_clear(w, z_back, xy_shift=(0.0, 0.0)):
     for _ in range(5):
         w._fill_felt_toes(_stance_estimate([0.0] * 4, [0.050] * 4), "right")
     assert np.isnan(w.felt_toes["right"]).all()
+
+
+def _bounce_clear(w, z_back, xy_shift=(0.0, 0.0)):
+    """The right stance foot of ``w`` bounces clear (:func:`_fly`) and comes down with its
+    toes at ``z_back`` in the odometry [m], moved by ``xy_shift`` [m]; returns the
+    estimate it came down with."""
+    _fly(w)
     back = _stance_estimate([100.0] * 4, np.broadcast_to(z_back, 4))
     back.contacts["right"][:, :2] += xy_shift
     w._fill_felt_toes(back, "right")
@@ -841,13 +847,7 @@ def test_a_lone_toe_relands_within_12_mm_and_toes_that_agree_within_the_pair_bou
         ([100.0, 0.0, 0.0, 0.0], 0.040, (-0.020, 0.0), [False] * 4),
     ]
     for loads, z_back, xy_shift, taken in cases:
-        walker.felt_toes["right"] = np.full(4, 0.040)
-        walker._toe_offset["right"] = 0.0
-        walker._reset_toe_memory("right")
-        walker._fill_felt_toes(_stance_estimate([100.0] * 4, [0.040] * 4), "right")
-        for _ in range(5):  # the flight: every felt toe forgotten
-            walker._fill_felt_toes(_stance_estimate([0.0] * 4, [0.050] * 4), "right")
-        assert np.isnan(walker.felt_toes["right"]).all()
+        _fly(walker)
         back = _stance_estimate(loads, [z_back] * 4)
         back.contacts["right"][:, :2] += xy_shift
         walker._fill_felt_toes(back, "right")
@@ -1012,13 +1012,7 @@ def test_a_lone_toe_that_slid_does_not_carry_the_foot_offset(walker):
     assert walker._toe_offset["right"] == pytest.approx(0.0110, abs=1e-12)
     assert walker.felt_toes["right"][2] == pytest.approx(0.1123, abs=1e-12)
     # A lone toe that re-landed 10 mm high in the odometry after a flight: its offset.
-    walker.felt_toes["right"] = np.full(4, 0.040)
-    walker._toe_offset["right"] = 0.0
-    walker._reset_toe_memory("right")
-    walker._fill_felt_toes(_stance_estimate([100.0] * 4, [0.040] * 4), "right")
-    for _ in range(5):  # a flight: every felt toe forgotten
-        walker._fill_felt_toes(_stance_estimate([0.0] * 4, [0.050] * 4), "right")
-    assert np.isnan(walker.felt_toes["right"]).all()
+    _fly(walker)
     walker._fill_felt_toes(_stance_estimate([100.0, 0.0, 0.0, 0.0], [0.050] * 4), "right")
     assert walker.felt_toes["right"][0] == pytest.approx(0.040, abs=1e-12)
     assert walker._toe_offset["right"] == pytest.approx(-0.010, abs=1e-12)
