@@ -65,11 +65,11 @@ def _foot_offset(offsets: NDArray, last: float, tolerance: float, keep_last: boo
     The rules before it: the nearest offset alone followed a toe that rolled over a corner
     while it bore most of the load, and re-felt the three that stood still 3.6 mm high
     (seed 42 of the 4 cm fields, its 13th landing); the offset most toes agree on (of
-    equal groups the lowest) followed a pair of front toes that slid together 4.7 mm down
-    off a foothold's front edge, and re-felt the heel that stood still 7 mm high, for the
-    rest of the course (seed 128 with the stance reference, before its 24th landing); of
-    two toes, the nearest offset followed the one sliding off a corner with the load
-    (seed 19 with the stance reference, before its 57th landing).
+    equal groups the lowest) followed a pair of front toes that slid 4.8 and 5.9 mm down
+    together, off the edge they stood on, and re-felt the rear toe that stood still 7 mm
+    high, for the rest of the course (seed 128 with the stance reference, before its 24th
+    landing); of two toes, the nearest offset followed the one sliding off a corner with
+    the load (seed 19 with the stance reference, before its 57th landing).
 
     With ``keep_last``, toes of which no two agree and all sit more than ``tolerance``
     above the last offset have all slid down: the last offset is kept. A foot's last
@@ -542,11 +542,11 @@ class WalkingController:
         toe that slid down has a higher one: the foot's offset is the lowest group's, of it
         the one nearest the foot's last offset; a lone toe that sits above the last offset
         by more than ``slip_tolerance`` keeps the last (:func:`_foot_offset`). A toe whose
-        own offset is more than ``slip_tolerance`` from
-        the foot's is re-felt with it. (A median of the toes' offsets, tried first, is
-        fooled by a pair of toes sliding together: of four it falls between the pair and
-        the rest.) Without this a toe that slid on a corner kept its felt height, and every
-        toe felt after it, and every later landing, inherited its error.
+        own offset is more than ``slip_tolerance`` from the foot's is re-felt with it. (A
+        median of the toes' offsets, tried first, is fooled by a pair of toes sliding
+        together: of four it falls between the pair and the rest.) Without this a toe that
+        slid on a corner kept its felt height, and every toe felt after it, and every later
+        landing, inherited its error.
         """
         felt = self.felt_toes[side]
         forces = np.asarray(estimate.feet[side].forces, dtype=float)

@@ -105,11 +105,11 @@ class LandingParams:
     refeel_delay: float = 0.02
     slip_tolerance: float = 0.003  # a support toe this far off its foot's offset is re-felt [m]
     # A support foot that lost all its felt toes (it bounced clear of the ground) and bears
-    # again with a toe within this distance of where that toe last bore, in x and in y of
-    # the odometry's frame, takes that toe's felt height back; 0: never [m]
+    # again with a lone toe within this distance of where that toe last bore, in x and in
+    # y of the odometry's frame, takes that toe's felt height back; 0: never re-land [m]
     reland_tolerance: float = 0.012
-    # ... when it is also within this of that point in height: the odometry's drift
-    # through the flight (up to 10 mm when the foot pivoted on a corner) [m]
+    # ... when the lone toe is also within this of that point in height: the odometry's
+    # drift through the flight (up to 10 mm when the foot pivoted on a corner) [m]
     reland_drift: float = 0.012
     # Two or more toes that re-land together with the same height change (within
     # slip_tolerance): within this of where they bore in x and in y, ... [m]
