@@ -887,6 +887,43 @@ def test_a_landing_foot_that_bounces_off_forgets_the_toes_it_felt(walker):
     assert walker._felt_imbalance == 10.0
 
 
+def test_a_landing_is_recorded_with_the_toes_its_foot_feels_as_its_support_starts(walker):
+    """A right foot felt at 0.040 m on four toes in double support (odometry 0.046 m: an
+    offset of -6 mm) starts its single support with its front-left toe slid 12 mm down off
+    the edge (odometry 0.034 m). Its landing's record is completed once the stance foot is
+    felt that period: the slid toe re-felt through the three that stood still, at
+    0.034 - 0.006 = 0.028 m, and the felt height their equal-load mean, 0.037 m (the
+    snapshot's toes alone recorded 0.040 m there). A landing whose toes stood still keeps
+    the snapshot's toes."""
+    from types import SimpleNamespace
+
+    from walking.landing import LandingRecord
+
+    def end_landing(z):
+        rec = LandingRecord(
+            side="right", start_time=0.0, planned_touchdown_time=0.2, predicted_height=0.0
+        )
+        walker._landing = SimpleNamespace(record=rec, x2=0.0)
+        walker._frozen = True  # held already: no freeze, which needs a plan
+        walker._felt_candidate = np.full(4, 0.040)
+        walker._felt_forces = np.full(4, 100.0)
+        walker._felt_offset = -0.006
+        estimate = _stance_estimate([100.0] * 4, z)
+        walker._new_single_support("right", estimate)
+        snapshot = rec.felt_toes.copy()
+        walker._feel_support_feet(estimate, "right", "right", None)
+        return rec, snapshot
+
+    rec, snapshot = end_landing([0.034, 0.046, 0.046, 0.046])
+    np.testing.assert_allclose(snapshot, [0.040] * 4, atol=1e-12)
+    np.testing.assert_allclose(rec.felt_toes, [0.028, 0.040, 0.040, 0.040], atol=1e-12)
+    assert rec.felt_height == pytest.approx(0.037, abs=1e-12)
+    assert walker._ended is None and walker._landing is None
+    rec, _ = end_landing([0.046] * 4)
+    np.testing.assert_allclose(rec.felt_toes, [0.040] * 4, atol=1e-12)
+    assert rec.felt_height == pytest.approx(0.040, abs=1e-12)
+
+
 def test_a_support_toe_that_slides_while_bearing_is_felt_anew(walker):
     """A foot straddles a step's edge: front toes felt on the top (0.040 m), rear toes on
     the lower level (0.000 m), the odometry 2 mm high (offset felt - z = -2 mm). The front

@@ -173,6 +173,9 @@ class WalkingController:
         # Servo stiffness scale per joint (JOINT_NAMES order), asked of the robot.
         self.servo_scale = np.ones(len(JOINT_NAMES))
         self._frozen = False  # the landing foot is held (force control ended)
+        # The landing that ended this period: its record takes the felt toes its foot has
+        # once the period's support feet are felt (None: none ended this period).
+        self._ended: LandingRecord | None = None
         self._joint_index = {name: i for i, name in enumerate(JOINT_NAMES)}
         self._com_height = 0.0  # CoM height offset following the felt ground [m]
         # Toe positions about the sole centre, foot frame (TOES order, x and y) [m].
@@ -345,18 +348,7 @@ class WalkingController:
                             tilt[swing] = self.tilt[swing]
             else:
                 z_cmd[swing] = z_ref
-        # Stance toes that touch down after their foot landed (it rolled onto them) are felt
-        # through the foot's toes already felt, from the same snapshot.
-        corrections: dict[str, float | None] = {}  # per support foot, this snapshot [m]
-        for side in FOOT_SIDES:
-            if landing is not None and side == landing.record.side:
-                continue
-            if stance is not None and support != "both" and side != stance:
-                continue  # the swing foot
-            self._fill_felt_toes(estimate, side)
-            corrections[side] = self._odometry_correction(estimate, side)
-            if corrections[side] is not None:
-                self._correction = corrections[side]
+        corrections = self._feel_support_feet(estimate, support, stance, landing)
         # The felt ground: in double support, the landing foot's toes measured against the
         # stance foot's, from the same kinematic snapshot: the stance toes' felt heights
         # correct the odometry's height (its drift cancels), and the landing toes' heights
@@ -399,6 +391,53 @@ class WalkingController:
             if p.enabled:
                 T[side][:3, :3] = T[side][:3, :3] @ _tilt_matrix(tilt[side])
         return T["left"], T["right"]
+
+    def _feel_support_feet(
+        self,
+        estimate: RobotEstimate,
+        support: str,
+        stance: str | None,
+        landing: FootLanding | None,
+    ) -> dict[str, float | None]:
+        """Feel this period's support feet; complete the record of a landing that ended.
+
+        Stance toes that touch down after their foot landed (it rolled onto them), or that
+        slid, are felt through the foot's toes already felt, from the same snapshot
+        (:meth:`_fill_felt_toes`). A landing that ended this period (its foot's single
+        support began) is recorded with what its foot feels then, once felt here: the toes
+        felt in double support, and those that slid since (off an edge) or began to bear
+        re-felt, as a support foot's are every period. The toes felt in double support
+        alone were the ground at the moment the two loads were closest; a toe that slid
+        off an edge after it kept its old height in the record, though not in the felt
+        ground (11.8, 16.4 and 16.2 mm high on seeds 39, 78 and 107 of the 4 cm fields
+        with the stance reference). A toe that slid down a riser and touches it is re-felt
+        at its sphere's bottom, about one radius under the riser contact.
+
+        Args:
+            estimate: The robot's estimate.
+            support: The plan's support (``left``, ``right`` or ``both``).
+            stance: The current stance foot (None before the first single support).
+            landing: The landing under way, if any (its foot is not a support foot).
+
+        Returns:
+            Per support foot, its odometry correction from this snapshot [m] (None: no
+            loaded toe felt).
+        """
+        corrections: dict[str, float | None] = {}
+        for side in FOOT_SIDES:
+            if landing is not None and side == landing.record.side:
+                continue
+            if stance is not None and support != "both" and side != stance:
+                continue  # the swing foot
+            self._fill_felt_toes(estimate, side)
+            corrections[side] = self._odometry_correction(estimate, side)
+            if corrections[side] is not None:
+                self._correction = corrections[side]
+        if self._ended is not None:
+            rec, self._ended = self._ended, None
+            rec.felt_toes = self.felt_toes[rec.side].copy()
+            rec.felt_height = self.felt[rec.side]
+        return corrections
 
     def _support_height(self, side: str, z_cmd: dict[str, float]) -> float:
         """The ground under a support foot that the swing and the CoM height plan from [m].
@@ -743,6 +782,7 @@ class WalkingController:
                 self.felt_toes[stance] = self._felt_candidate.copy()
                 self._toe_offset[stance] = self._felt_offset
                 self._reset_toe_memory(stance)
+                self._ended = rec  # its record is completed once the stance foot is felt
                 if not self._frozen:
                     T = (
                         self.targets.T_world_left

@@ -31,8 +31,10 @@ force rarely settles within the tolerance before the foot's height is frozen.
 
 What the foot felt is the terrain estimate, toe by toe (the controller's ``felt_toes``):
 in double support the landing toes are measured against the stance toes' felt heights in
-the same kinematic snapshot, so the odometry's drift cancels. The next swing foot is
-planned to land at the stance foot's felt height, and the CoM height follows it.
+the same kinematic snapshot, so the odometry's drift cancels. A landing is recorded with
+what its foot feels as its single support starts: those toes, with any that slid since or
+began to bear felt through them (:class:`LandingRecord`). The next swing foot is planned
+to land at the stance foot's felt height, and the CoM height follows it.
 
 A blind walker cannot choose where its feet meet a step edge: with 0.1 m steps and a
 0.17 m sole, some foot straddles every edge, its front (or rear) toes on one level and the
@@ -249,8 +251,11 @@ class LandingRecord:
     predicted_height: float  # ground height the plan expected [m]
     touchdown_time: float | None = None  # filtered load above touch_force [s]
     converged_time: float | None = None  # [s]
-    felt_height: float | None = None  # load-weighted height of the felt toes [m]
-    felt_toes: np.ndarray | None = None  # (4,) felt ground under each toe, NaN: unfelt [m]
+    # Load-weighted height of the felt toes as the foot's single support starts [m].
+    felt_height: float | None = None
+    # (4,) felt ground under each toe then (its foot's, once felt that period), NaN:
+    # unfelt [m].
+    felt_toes: np.ndarray | None = None
     p_world_foot: np.ndarray | None = None  # (3,) foot contact centroid when it landed [m]
     waited: float = 0.0  # the plan's clock held for this landing [s]
     trace: dict[str, list[float]] = field(
