@@ -909,16 +909,17 @@ def test_a_landing_is_recorded_with_the_toes_its_foot_feels_as_its_support_start
         walker._felt_forces = np.full(4, 100.0)
         walker._felt_offset = -0.006
         estimate = _stance_estimate([100.0] * 4, z)
-        walker._new_single_support("right", estimate)
+        ended = walker._new_single_support("right", estimate)
+        assert ended is rec
         snapshot = rec.felt_toes.copy()
-        walker._feel_support_feet(estimate, "right", "right", None)
+        walker._feel_support_feet(estimate, "right", "right", None, ended)
         return rec, snapshot
 
     rec, snapshot = end_landing([0.034, 0.046, 0.046, 0.046])
     np.testing.assert_allclose(snapshot, [0.040] * 4, atol=1e-12)
     np.testing.assert_allclose(rec.felt_toes, [0.028, 0.040, 0.040, 0.040], atol=1e-12)
     assert rec.felt_height == pytest.approx(0.037, abs=1e-12)
-    assert walker._ended is None and walker._landing is None
+    assert walker._landing is None
     rec, _ = end_landing([0.046] * 4)
     np.testing.assert_allclose(rec.felt_toes, [0.040] * 4, atol=1e-12)
     assert rec.felt_height == pytest.approx(0.040, abs=1e-12)

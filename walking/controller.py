@@ -173,9 +173,6 @@ class WalkingController:
         # Servo stiffness scale per joint (JOINT_NAMES order), asked of the robot.
         self.servo_scale = np.ones(len(JOINT_NAMES))
         self._frozen = False  # the landing foot is held (force control ended)
-        # The landing that ended this period: its record takes the felt toes its foot has
-        # once the period's support feet are felt (None: none ended this period).
-        self._ended: LandingRecord | None = None
         self._joint_index = {name: i for i, name in enumerate(JOINT_NAMES)}
         self._com_height = 0.0  # CoM height offset following the felt ground [m]
         # Toe positions about the sole centre, foot frame (TOES order, x and y) [m].
@@ -286,8 +283,9 @@ class WalkingController:
         tau = self.tau
         support = target.support
         T = {"left": target.T_world_left.copy(), "right": target.T_world_right.copy()}
+        ended = None  # the record of a landing that ends this period
         if support != "both" and support != self._support:
-            self._new_single_support(support, estimate)
+            ended = self._new_single_support(support, estimate)
         if support != "both":
             self._support = support
         stance = self._support
@@ -348,7 +346,7 @@ class WalkingController:
                             tilt[swing] = self.tilt[swing]
             else:
                 z_cmd[swing] = z_ref
-        corrections = self._feel_support_feet(estimate, support, stance, landing)
+        corrections = self._feel_support_feet(estimate, support, stance, landing, ended)
         # The felt ground: in double support, the landing foot's toes measured against the
         # stance foot's, from the same kinematic snapshot: the stance toes' felt heights
         # correct the odometry's height (its drift cancels), and the landing toes' heights
@@ -398,6 +396,7 @@ class WalkingController:
         support: str,
         stance: str | None,
         landing: FootLanding | None,
+        ended: LandingRecord | None = None,
     ) -> dict[str, float | None]:
         """Feel this period's support feet; complete the record of a landing that ended.
 
@@ -418,6 +417,8 @@ class WalkingController:
             support: The plan's support (``left``, ``right`` or ``both``).
             stance: The current stance foot (None before the first single support).
             landing: The landing under way, if any (its foot is not a support foot).
+            ended: The record of a landing that ended this period
+                (:meth:`_new_single_support`), completed here; None: none ended.
 
         Returns:
             Per support foot, its odometry correction from this snapshot [m] (None: no
@@ -433,10 +434,9 @@ class WalkingController:
             corrections[side] = self._odometry_correction(estimate, side)
             if corrections[side] is not None:
                 self._correction = corrections[side]
-        if self._ended is not None:
-            rec, self._ended = self._ended, None
-            rec.felt_toes = self.felt_toes[rec.side].copy()
-            rec.felt_height = self.felt[rec.side]
+        if ended is not None:
+            ended.felt_toes = self.felt_toes[ended.side].copy()
+            ended.felt_height = self.felt[ended.side]
         return corrections
 
     def _support_height(self, side: str, z_cmd: dict[str, float]) -> float:
@@ -760,9 +760,16 @@ class WalkingController:
             return None
         return _weighted_height(toes, self._felt_forces, np.isfinite(toes))
 
-    def _new_single_support(self, stance: str, estimate: RobotEstimate) -> None:
-        """A new single support on ``stance``: the landing (if any) of that foot ends."""
+    def _new_single_support(self, stance: str, estimate: RobotEstimate) -> LandingRecord | None:
+        """A new single support on ``stance``: the landing (if any) of that foot ends.
+
+        Returns:
+            The ended landing's record, for :meth:`_feel_support_feet` to complete once the
+            stance foot is felt this period (None: none ended, or the landing phase is off,
+            whose record keeps the double support's snapshot).
+        """
         landing = self._landing
+        ended = None
         if landing is not None and landing.record.side == stance:
             rec = landing.record
             contacts = estimate.contacts[stance]
@@ -782,7 +789,7 @@ class WalkingController:
                 self.felt_toes[stance] = self._felt_candidate.copy()
                 self._toe_offset[stance] = self._felt_offset
                 self._reset_toe_memory(stance)
-                self._ended = rec  # its record is completed once the stance foot is felt
+                ended = rec
                 if not self._frozen:
                     T = (
                         self.targets.T_world_left
@@ -796,3 +803,4 @@ class WalkingController:
             self._landing_unloaded = np.zeros(len(TOES))
         elif landing is not None:  # a landing that never ended (should not happen)
             self._landing = None
+        return ended
