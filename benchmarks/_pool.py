@@ -81,24 +81,26 @@ def add_landing_options(parser: argparse.ArgumentParser) -> None:
     :func:`check_landing_options`.
     """
     from walking import GaitParams
+    from walking.landing import DEFAULT_TOUCHDOWN_RATE, LandingParams
 
     parser.add_argument(
         "--stance-reference",
-        action="store_true",
-        help="LandingParams.stance_reference, for every landing but off",
+        action=argparse.BooleanOptionalAction,
+        help="LandingParams.stance_reference, for every landing but off (default: on)",
     )
     parser.add_argument(
         "--touchdown-rate",
         type=float,
-        default=math.inf,
         metavar="RATE",
-        help="LandingParams.touchdown_rate, for every landing but off [m/s]",
+        help="LandingParams.touchdown_rate, for every landing but off (default "
+        f"{DEFAULT_TOUCHDOWN_RATE:g}; inf: as planned) [m/s]",
     )
     parser.add_argument(
         "--contact-force",
         type=float,
         metavar="F",
-        help="LandingParams.contact_force, for every landing but off (default 60) [N]",
+        help="LandingParams.contact_force, for every landing but off (default "
+        f"{LandingParams().contact_force:g}) [N]",
     )
     parser.add_argument(
         "--foot-rise-ratio",
@@ -135,8 +137,9 @@ def check_landing_options(
     from pcfs.errors import InvalidParameterError
     from walking.landing import LandingParams
 
-    if not args.touchdown_rate > 0.0:
-        parser.error(f"--touchdown-rate must be > 0, got {args.touchdown_rate}")
+    rate = args.touchdown_rate
+    if rate is not None and not rate > 0.0:
+        parser.error(f"--touchdown-rate must be > 0, got {rate}")
     ratio = args.foot_rise_ratio
     if not 0.0 <= ratio < 1.0:
         parser.error(f"--foot-rise-ratio must be in [0, 1), got {ratio}")
@@ -149,17 +152,17 @@ def check_landing_options(
             LandingParams(contact_force=force)
         except InvalidParameterError as error:
             parser.error(f"--contact-force: {error}")
-    options_given = args.stance_reference or not math.isinf(args.touchdown_rate)
+    options_given = args.stance_reference or rate is not None
     if set(landings) == {"off"} and (options_given or force is not None):
         parser.error(
             "--stance-reference, --touchdown-rate and --contact-force need a landing other "
             f"than off, got --landing {','.join(landings)} with --stance-reference "
-            f"{args.stance_reference}, --touchdown-rate {args.touchdown_rate}, "
-            f"--contact-force {force}"
+            f"{args.stance_reference}, --touchdown-rate {rate}, --contact-force {force}"
         )
+    default = LandingParams()  # a landing that plans: pi's defaults
     return LandingOptions(
-        args.stance_reference,
-        args.touchdown_rate,
+        default.stance_reference if args.stance_reference is None else args.stance_reference,
+        default.touchdown_rate if rate is None else float(rate),
         ratio,
         None if force is None else float(force),
         None if single is None else float(single),

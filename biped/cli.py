@@ -232,7 +232,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         "yaw_rate": args.yaw_rate,
         "seed": args.seed,
         "com_observer": observer,
-        "stance_reference": args.stance_reference,
+        "stance_reference": landing.stance_reference,
         "touchdown_rate_m_per_s": None if math.isinf(rate) else rate,
         "contact_force_N": None if args.landing == "off" else landing.contact_force,
         "foot_rise_ratio": gait.foot_rise_ratio,
@@ -343,30 +343,32 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--stance-reference",
-        action="store_true",
+        action=argparse.BooleanOptionalAction,
         help="plan the swing's end and the CoM height from the stance foot's command, not "
-        "its felt height (LandingParams.stance_reference; off by default)",
+        "its felt height (LandingParams.stance_reference; default: on, off with --landing "
+        "off)",
     )
     p.add_argument(
         "--touchdown-rate",
         type=float,
         metavar="RATE",
-        help="after touchdown the swing foot's planned height comes down at most this fast "
-        "(LandingParams.touchdown_rate; default: as planned) [m/s]",
+        help="after touchdown the swing foot's planned height comes down at most this fast; "
+        "inf: as planned (LandingParams.touchdown_rate; default: 0.1, inf with --landing "
+        "off) [m/s]",
     )
     p.add_argument(
         "--contact-force",
         type=float,
         metavar="F",
         help="the force a landing foot holds after touchdown, before the weight comes; it "
-        "has found the ground at 20 N under it (LandingParams.contact_force; default 60) [N]",
+        "has found the ground at 20 N under it (LandingParams.contact_force; default 50) [N]",
     )
     p.add_argument(
         "--foot-rise-ratio",
         type=float,
         metavar="R",
         help="share of the swing the foot spends at its apex, in [0, 1) (GaitParams."
-        "foot_rise_ratio; default 0.2); 0: the descent takes the whole second half",
+        "foot_rise_ratio; default 0: the descent takes the whole second half)",
     )
     p.add_argument(
         "--single-support",

@@ -93,6 +93,17 @@ WALL_CLOCK_METRICS = frozenset({"wall_time_s", "rtf"})
 _WORKER_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
 #: Delay before a local cluster gives up on a dead worker's nanny (see _client).
 _LOST_WORKER_TIMEOUT = "3650 days"
+#: The landing options and gait values a condition's key leaves out: the defaults before
+#: the defaults revision (which made the stance reference, a 0.1 m/s touchdown rate, a 50 N
+#: contact force and a 0 rise ratio the defaults). A key names every other value, so a
+#: results file written before that revision resumes with the conditions it ran.
+KEYLESS: dict[str, float] = {
+    "stance_reference": False,
+    "touchdown_rate": math.inf,  # [m/s]
+    "foot_rise_ratio": 0.2,  # [-]
+    "contact_force": 60.0,  # [N]
+    "single_support": 0.4,  # [s]
+}
 #: Runner errors listed in the summary (the count is always complete).
 _MAX_ERRORS_LISTED = 20
 #: Tries at starting a dask client or local cluster whose event loop is slow to start.
@@ -115,21 +126,53 @@ class Condition:
     count: int | None = None  # how many stairs; None: the default
     com_observer: str = "kinematic"  # the stabilizer's CoM (walking.COM_OBSERVERS)
     gap: float | None = None  # level ground between a combination's parts [m]; None: default
+    # The landing options and the gait, each None for its default (the landing's: a landing
+    # that plans has the stance reference, a touchdown rate and a contact force, off none
+    # of them), resolved to its value when the condition is made:
     # LandingParams.stance_reference (only with a landing that plans: never with off)
-    stance_reference: bool = False
-    touchdown_rate: float | None = None  # LandingParams.touchdown_rate [m/s]; None: inf
-    foot_rise_ratio: float | None = None  # GaitParams.foot_rise_ratio [-]; None: its default
-    contact_force: float | None = None  # LandingParams.contact_force [N]; None: its default
-    # GaitParams.single_support_duration [s]; None: its default
-    single_support: float | None = None
+    stance_reference: bool | None = None
+    # LandingParams.touchdown_rate [m/s] (inf: not limited; always inf with off)
+    touchdown_rate: float | None = None
+    foot_rise_ratio: float | None = None  # GaitParams.foot_rise_ratio [-]
+    contact_force: float | None = None  # LandingParams.contact_force [N] (off: None)
+    single_support: float | None = None  # GaitParams.single_support_duration [s]
+
+    def __post_init__(self) -> None:
+        # The walking package is imported only for a default to resolve (it imports placo).
+        set_ = object.__setattr__  # frozen: the defaults resolved once, here
+        plans = self.landing != "off"
+        if self.stance_reference is None or (plans and self.touchdown_rate is None):
+            from walking.landing import LandingParams
+
+            default = LandingParams(mode=self.landing if self.landing in LANDINGS else "pi")
+            if self.stance_reference is None:
+                set_(self, "stance_reference", bool(default.stance_reference) and plans)
+            if self.touchdown_rate is None:
+                set_(self, "touchdown_rate", float(default.touchdown_rate))
+        if self.touchdown_rate is None:
+            set_(self, "touchdown_rate", math.inf)
+        if plans and self.contact_force is None:
+            from walking.landing import LandingParams
+
+            set_(self, "contact_force", float(LandingParams().contact_force))
+        if self.foot_rise_ratio is None or self.single_support is None:
+            from walking import GaitParams
+
+            gait = GaitParams()
+            if self.foot_rise_ratio is None:
+                set_(self, "foot_rise_ratio", float(gait.foot_rise_ratio))
+            if self.single_support is None:
+                set_(self, "single_support", float(gait.single_support_duration))
 
     def key(self) -> str:
         """A stable text key (floats by ``repr``, so a JSON round trip keeps it).
 
-        A condition on the terrain's default run, count and gap, the kinematic CoM, no
-        stance reference, no touchdown rate, the default contact force and the default gait
-        keeps the key it had
-        before they were campaign options, so older results files resume.
+        It names a run, count, gap, CoM observer, landing option or gait value only where
+        it differs from :data:`KEYLESS` (the kinematic CoM, no stance reference, no
+        touchdown rate, a 60 N contact force, placo's 0.2 rise ratio, a 0.4 s single
+        support: the defaults before the defaults revision), so a condition keeps the key it
+        had before they were campaign options or changed their defaults, and older results
+        files resume with the conditions they ran.
         """
         key = (
             f"terrain={self.terrain};height_m={float(self.height)!r};landing={self.landing};"
@@ -145,13 +188,13 @@ class Condition:
             key += f";gap_m={float(self.gap)!r}"
         if self.stance_reference:
             key += ";stance_reference=true"
-        if self.touchdown_rate is not None:
+        if self.touchdown_rate != KEYLESS["touchdown_rate"]:
             key += f";touchdown_rate_m_per_s={float(self.touchdown_rate)!r}"
-        if self.foot_rise_ratio is not None:
+        if self.foot_rise_ratio != KEYLESS["foot_rise_ratio"]:
             key += f";foot_rise_ratio={float(self.foot_rise_ratio)!r}"
-        if self.contact_force is not None:
+        if self.contact_force is not None and self.contact_force != KEYLESS["contact_force"]:
             key += f";contact_force_N={float(self.contact_force)!r}"
-        if self.single_support is not None:
+        if self.single_support != KEYLESS["single_support"]:
             key += f";single_support_s={float(self.single_support)!r}"
         return key
 
@@ -168,22 +211,19 @@ class Condition:
             "com_observer": self.com_observer,
             "gap_m": None if self.gap is None else float(self.gap),
             "stance_reference": bool(self.stance_reference),
+            # null: not limited (JSON has no inf)
             "touchdown_rate_m_per_s": (
-                None if self.touchdown_rate is None else float(self.touchdown_rate)
+                None if math.isinf(self.touchdown_rate) else float(self.touchdown_rate)
             ),
-            "foot_rise_ratio": (
-                None if self.foot_rise_ratio is None else float(self.foot_rise_ratio)
-            ),
+            "foot_rise_ratio": float(self.foot_rise_ratio),
             "contact_force_N": None if self.contact_force is None else float(self.contact_force),
-            "single_support_s": (
-                None if self.single_support is None else float(self.single_support)
-            ),
+            "single_support_s": float(self.single_support),
         }
 
     def gait(self) -> GaitParams:
         """The :class:`walking.GaitParams` of the condition's walk.
 
-        Its rise ratio and single support where given, the gait's defaults otherwise.
+        Its rise ratio and single support, the gait's defaults otherwise.
         """
         from walking import GaitParams
 
@@ -193,7 +233,13 @@ class Condition:
 
     @classmethod
     def from_fields(cls, row: Mapping[str, Any]) -> Condition:
-        """The condition of a results row (the inverse of :meth:`fields`)."""
+        """The condition of a results row (the inverse of :meth:`fields`).
+
+        A row written before the defaults revision leaves out or nulls the values it ran
+        with by default then: they are read as :data:`KEYLESS`'s.
+        """
+        plans = str(row["landing"]) != "off"
+        force = row.get("contact_force_N")
         return cls(
             terrain=str(row["terrain"]),
             height=float(row["height_m"]),
@@ -204,22 +250,19 @@ class Condition:
             count=None if row.get("stairs_count") is None else int(row["stairs_count"]),
             com_observer=str(row.get("com_observer") or "kinematic"),
             gap=None if row.get("gap_m") is None else float(row["gap_m"]),
-            stance_reference=bool(row.get("stance_reference", False)),
-            touchdown_rate=(
-                None
-                if row.get("touchdown_rate_m_per_s") is None
-                else float(row["touchdown_rate_m_per_s"])
-            ),
-            foot_rise_ratio=(
-                None if row.get("foot_rise_ratio") is None else float(row["foot_rise_ratio"])
-            ),
+            stance_reference=bool(row.get("stance_reference", KEYLESS["stance_reference"])),
+            touchdown_rate=_or(row.get("touchdown_rate_m_per_s"), KEYLESS["touchdown_rate"]),
+            foot_rise_ratio=_or(row.get("foot_rise_ratio"), KEYLESS["foot_rise_ratio"]),
             contact_force=(
-                None if row.get("contact_force_N") is None else float(row["contact_force_N"])
+                (KEYLESS["contact_force"] if force is None else float(force)) if plans else None
             ),
-            single_support=(
-                None if row.get("single_support_s") is None else float(row["single_support_s"])
-            ),
+            single_support=_or(row.get("single_support_s"), KEYLESS["single_support"]),
         )
+
+
+def _or(value: object, default: float) -> float:
+    """``value`` as a float, or ``default`` where it is None."""
+    return default if value is None else float(value)
 
 
 def _check_names(name: str, values: Sequence[str], allowed: Iterable[str]) -> tuple[str, ...]:
@@ -272,9 +315,11 @@ class CampaignSpec:
     # (biped.model.DEFAULT_COM_OBSERVERS: zmp on PCFS feet, kinematic on rigid ones).
     com_observers: tuple[str, ...] | None = None
     gap: float | None = None  # level ground between a combination's parts [m]; None: 0.8
-    # LandingParams.stance_reference for the landings that plan (every one but off)
-    stance_reference: bool = False
-    # LandingParams.touchdown_rate for the landings that plan [m/s]; None: not limited
+    # LandingParams.stance_reference for the landings that plan (every one but off);
+    # None: the landing's default (on)
+    stance_reference: bool | None = None
+    # LandingParams.touchdown_rate for the landings that plan [m/s]; None: the landing's
+    # default (walking.landing.DEFAULT_TOUCHDOWN_RATE); inf: not limited
     touchdown_rate: float | None = None
     # GaitParams.foot_rise_ratio of every walk, off's too [-]; None: the gait's default
     foot_rise_ratio: float | None = None
@@ -341,23 +386,24 @@ class CampaignSpec:
                     "gap [m]", gap, "left out: only combined terrains (a+b) have one"
                 )
             set_(self, "gap", gap)
-        rate = math.inf if self.touchdown_rate is None else self.touchdown_rate
-        if self.stance_reference is not False or self.touchdown_rate is not None:
+        if self.stance_reference is not None or self.touchdown_rate is not None:
             # The landing options' own checks (a bool, a rate > 0), on a landing that plans
             # (only when given: walking imports placo).
             from walking.landing import LandingParams
 
-            LandingParams(stance_reference=self.stance_reference, touchdown_rate=rate)
+            given = LandingParams(
+                stance_reference=self.stance_reference, touchdown_rate=self.touchdown_rate
+            )
+            if self.touchdown_rate is not None:
+                set_(self, "touchdown_rate", float(given.touchdown_rate))
         if self.stance_reference and set(self.landings) == {"off"}:
             raise InvalidParameterError(
                 "stance_reference", True, "False when every landing is off (off plans no landing)"
             )
-        if self.touchdown_rate is not None:
-            if set(self.landings) == {"off"}:
-                raise InvalidParameterError(
-                    "touchdown_rate [m/s]", rate, "left out when every landing is off"
-                )
-            set_(self, "touchdown_rate", None if math.isinf(rate) else float(rate))
+        if self.touchdown_rate is not None and set(self.landings) == {"off"}:
+            raise InvalidParameterError(
+                "touchdown_rate [m/s]", self.touchdown_rate, "left out when every landing is off"
+            )
         if self.contact_force is not None:
             from walking.landing import LandingParams
 
@@ -366,25 +412,21 @@ class CampaignSpec:
                     "contact_force [N]", self.contact_force, "left out when every landing is off"
                 )
             force = float(LandingParams(contact_force=self.contact_force).contact_force)
-            # The default given keeps the default's key (older results files resume).
-            set_(self, "contact_force", None if force == LandingParams().contact_force else force)
+            set_(self, "contact_force", force)
         if self.foot_rise_ratio is not None:
             # GaitParams' own check; imported only when the option is given (walking
             # imports placo, which a default campaign's spec does without).
             from walking import GaitParams
 
             ratio = float(GaitParams(foot_rise_ratio=self.foot_rise_ratio).foot_rise_ratio)
-            # The default given keeps the default's key (older results files resume).
-            set_(self, "foot_rise_ratio", None if ratio == GaitParams().foot_rise_ratio else ratio)
+            set_(self, "foot_rise_ratio", ratio)
         if self.single_support is not None:
             from walking import GaitParams
 
             duration = float(
                 GaitParams(single_support_duration=self.single_support).single_support_duration
             )
-            # The default given keeps the default's key (older results files resume).
-            default = GaitParams().single_support_duration
-            set_(self, "single_support", None if duration == default else duration)
+            set_(self, "single_support", duration)
 
     def conditions(self) -> list[Condition]:
         """The grid, terrain outermost and the CoM observer innermost.
@@ -408,7 +450,7 @@ class CampaignSpec:
                 count=self.count if "stairs" in terrain_parts(cell[0]) else None,
                 com_observer=observer,
                 gap=self.gap if len(terrain_parts(cell[0])) > 1 else None,
-                stance_reference=self.stance_reference and cell[2] != "off",
+                stance_reference=self.stance_reference if cell[2] != "off" else False,
                 touchdown_rate=self.touchdown_rate if cell[2] != "off" else None,
                 foot_rise_ratio=self.foot_rise_ratio,
                 contact_force=self.contact_force if cell[2] != "off" else None,
@@ -807,7 +849,7 @@ def paired_comparisons(
                 "a": key_a,
                 "b": key_b,
                 "course": {name: a[name] for name in COURSE_FIELDS},
-                "differs": {name: [a[name], b[name]] for name in a if a[name] != b[name]},
+                "differs": _differs(a, b),
                 "seeds": len(seeds),
                 "both": both,
                 "only_a": only_a,
@@ -817,6 +859,23 @@ def paired_comparisons(
             }
         )
     return pairs
+
+
+#: Condition fields of the landing options, which a landing that plans has and off has not.
+_LANDING_OPTION_FIELDS = ("stance_reference", "touchdown_rate_m_per_s", "contact_force_N")
+
+
+def _differs(a: Mapping[str, Any], b: Mapping[str, Any]) -> dict[str, list]:
+    """The fields in which two conditions differ, ``{field: [a's, b's]}``.
+
+    Between a landing that plans and ``off``, the landing alone (off has no landing options).
+    """
+    one_off = (a["landing"] == "off") != (b["landing"] == "off")
+    return {
+        name: [a[name], b[name]]
+        for name in a
+        if a[name] != b[name] and not (one_off and name in _LANDING_OPTION_FIELDS)
+    }
 
 
 def _sort_key(c: Condition) -> tuple:
@@ -831,10 +890,10 @@ def _sort_key(c: Condition) -> tuple:
         c.height,
         c.landing,
         c.stance_reference,
-        -1.0 if c.touchdown_rate is None else c.touchdown_rate,
-        -1.0 if c.foot_rise_ratio is None else c.foot_rise_ratio,
+        c.touchdown_rate,
+        c.foot_rise_ratio,
         -1.0 if c.contact_force is None else c.contact_force,
-        -1.0 if c.single_support is None else c.single_support,
+        c.single_support,
         c.feet,
         c.noise,
         c.com_observer,
@@ -854,32 +913,52 @@ def _terrain_label(entry: Mapping[str, Any]) -> str:
 
 
 def _label(entry: Mapping[str, Any]) -> str:
-    """A summary entry's terrain, with its run, count, gap, observer and rise ratio.
+    """A summary entry's terrain, with its run, count, gap, observer and gait.
 
-    Each where given. Old entries have no run, count, gap or foot rise ratio, and their
-    CoM observer is the kinematic one; the observer is named only where it is not the
-    feet's default.
+    Each where given; the observer where it is not the feet's default, the rise ratio and
+    single support where they are not the gait's. Old entries have no run, count, gap or
+    gait fields (their gait is :data:`KEYLESS`'s), and their CoM observer is the kinematic
+    one.
     """
     from biped.model import DEFAULT_COM_OBSERVERS
+    from walking import GaitParams
 
+    gait = GaitParams()
     label = _terrain_label(entry)
     observer = entry.get("com_observer") or "kinematic"
     if observer != DEFAULT_COM_OBSERVERS.get(entry.get("feet")):
         label += f", {observer} CoM observer"
-    if entry.get("foot_rise_ratio") is not None:
-        label += f", foot rise ratio {entry['foot_rise_ratio']:g}"
-    if entry.get("single_support_s") is not None:
-        label += f", single support {entry['single_support_s']:g} s"
+    ratio = _or(entry.get("foot_rise_ratio"), KEYLESS["foot_rise_ratio"])
+    if ratio != gait.foot_rise_ratio:
+        label += f", foot rise ratio {ratio:g}"
+    single = _or(entry.get("single_support_s"), KEYLESS["single_support"])
+    if single != gait.single_support_duration:
+        label += f", single support {single:g} s"
     return label
 
 
 def _landing_label(entry: Mapping[str, Any]) -> str:
-    """A summary entry's landing, with the landing options it had (``+ stance reference``)."""
-    label = entry["landing"] + (" + stance reference" if entry.get("stance_reference") else "")
-    if entry.get("touchdown_rate_m_per_s") is not None:
-        label += f" + touchdown rate {entry['touchdown_rate_m_per_s']:g} m/s"
-    if entry.get("contact_force_N") is not None:
-        label += f" + contact force {entry['contact_force_N']:g} N"
+    """A summary entry's landing, with the landing options that are not its defaults.
+
+    E.g. ``pi, no stance reference`` or ``pi + touchdown rate 0.2 m/s``. An entry's null
+    touchdown rate is not limited; an old entry's null contact force is
+    :data:`KEYLESS`'s.
+    """
+    from walking.landing import LANDING_MODES, LandingParams
+
+    label = entry["landing"]
+    if entry["landing"] not in LANDING_MODES:
+        return label
+    default = LandingParams(mode=entry["landing"])
+    if bool(entry.get("stance_reference")) != default.stance_reference:
+        label += " + stance reference" if entry.get("stance_reference") else ", no stance reference"
+    rate = _or(entry.get("touchdown_rate_m_per_s"), math.inf)
+    if rate != default.touchdown_rate:
+        label += ", no touchdown rate" if math.isinf(rate) else f" + touchdown rate {rate:g} m/s"
+    if default.enabled:
+        force = _or(entry.get("contact_force_N"), KEYLESS["contact_force"])
+        if force != default.contact_force:
+            label += f" + contact force {force:g} N"
     return label
 
 
@@ -912,10 +991,17 @@ def _course_label(course: Mapping[str, Any]) -> str:
     return _terrain_label(course) + f", {100 * course['height_m']:g} cm"
 
 
-def _shown(value: object) -> str:
-    """A condition field's value in the paired table: ``default`` for None, on / off."""
+#: What a condition field's None means in the paired table, where it is not the default.
+_NONE_SHOWN = {"touchdown_rate_m_per_s": "inf", "contact_force_N": "none"}
+
+
+def _shown(value: object, name: str = "") -> str:
+    """A condition field's value in the paired table: on / off, ``default`` for None.
+
+    A None touchdown rate is ``inf`` (not limited), off's None contact force ``none``.
+    """
     if value is None:
-        return "default"
+        return _NONE_SHOWN.get(name, "default")
     if isinstance(value, bool):
         return "on" if value else "off"
     return f"{value:g}" if isinstance(value, float) else str(value)
@@ -935,8 +1021,9 @@ def _paired_table(pairs: Sequence[Mapping[str, Any]]) -> str:
     ]
     for pair in pairs:
         course = _course_label(pair["course"])
-        a = ", ".join(f"{name} {_shown(values[0])}" for name, values in pair["differs"].items())
-        b = ", ".join(f"{name} {_shown(values[1])}" for name, values in pair["differs"].items())
+        differs = pair["differs"].items()
+        a = ", ".join(f"{name} {_shown(values[0], name)}" for name, values in differs)
+        b = ", ".join(f"{name} {_shown(values[1], name)}" for name, values in differs)
         lines.append(
             f"| {course} | {a} | {b} | {pair['seeds']} | {pair['both']} | {pair['only_a']} "
             f"| {pair['only_b']} | {pair['neither']} | {pair['mcnemar_p']:.3g} |"
@@ -1339,30 +1426,31 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--stance-reference",
-        action="store_true",
+        action=argparse.BooleanOptionalAction,
         help="plan the swing's end and the CoM height from the stance foot's command "
-        "(LandingParams.stance_reference), for every landing but off",
+        "(LandingParams.stance_reference; default: on), for every landing but off",
     )
     p.add_argument(
         "--touchdown-rate",
         type=float,
         metavar="RATE",
         help="after touchdown the swing foot's planned height comes down at most this fast "
-        "(LandingParams.touchdown_rate), for every landing but off [m/s]",
+        "(LandingParams.touchdown_rate; default 0.1; inf: as planned), for every landing but "
+        "off [m/s]",
     )
     p.add_argument(
         "--foot-rise-ratio",
         type=float,
         metavar="R",
         help="share of the swing the foot spends at its apex, in [0, 1) (GaitParams."
-        "foot_rise_ratio; default 0.2), for every walk",
+        "foot_rise_ratio; default 0), for every walk",
     )
     p.add_argument(
         "--contact-force",
         type=float,
         metavar="F",
         help="the force a landing foot holds after touchdown, before the weight comes; it has "
-        "found the ground at 20 N under it (LandingParams.contact_force; default 60), for "
+        "found the ground at 20 N under it (LandingParams.contact_force; default 50), for "
         "every landing but off [N]",
     )
     p.add_argument(

@@ -239,7 +239,8 @@ def test_walk_run_and_count_keys(capsys):
 def test_walk_combined_terrain_keys(capsys):
     """A combined course reaches the JSON: its name, its ``gap_m`` and each part's own keys
     (the slope's angle, the stairs' count and run); a single terrain has no gap. And
-    ``--stance-reference`` reaches the JSON (``stance_reference``), off by default."""
+    ``--no-stance-reference`` reaches the JSON (``stance_reference``), on by default (off
+    with ``--landing off``)."""
     argv = ["walk", "--terrain", "slope+stairs", "--gap", "0.5", "--duration", "0.3", "--json"]
     assert main(argv) == 0
     out = json.loads(capsys.readouterr().out)
@@ -256,9 +257,11 @@ def test_walk_combined_terrain_keys(capsys):
     assert out["run_m"] == 0.4 and out["part_runs_m"] == [0.4, 0.4]
     assert main(["walk", "--terrain", "stairs", "--duration", "0.3", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["gap_m"] is None and out["stance_reference"] is False
-    assert main(["walk", "--duration", "0.3", "--stance-reference", "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["stance_reference"] is True
+    assert out["gap_m"] is None and out["stance_reference"] is True
+    assert main(["walk", "--duration", "0.3", "--no-stance-reference", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["stance_reference"] is False
+    assert main(["walk", "--duration", "0.3", "--landing", "off", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["stance_reference"] is False
 
 
 def _short_walk(capsys, *options: str) -> dict:
@@ -276,20 +279,23 @@ def _refused_walk(capsys, *options: str) -> str:
 
 
 def test_walk_touchdown_rate(capsys):
-    """``--touchdown-rate`` reaches the JSON (``touchdown_rate_m_per_s``, null without it);
-    a rate that is not > 0, or one with ``--landing off``, is one line naming it, exit 2."""
-    assert _short_walk(capsys)["touchdown_rate_m_per_s"] is None
-    assert _short_walk(capsys, "--touchdown-rate", "0.1")["touchdown_rate_m_per_s"] == 0.1
+    """``--touchdown-rate`` reaches the JSON (``touchdown_rate_m_per_s``: 0.1 without it,
+    null for inf, as planned, and with ``--landing off``); a rate that is not > 0, or one
+    with ``--landing off``, is one line naming it, exit 2."""
+    assert _short_walk(capsys)["touchdown_rate_m_per_s"] == 0.1
+    assert _short_walk(capsys, "--touchdown-rate", "0.2")["touchdown_rate_m_per_s"] == 0.2
+    assert _short_walk(capsys, "--touchdown-rate", "inf")["touchdown_rate_m_per_s"] is None
+    assert _short_walk(capsys, "--landing", "off")["touchdown_rate_m_per_s"] is None
     for bad in (["--touchdown-rate", "0"], ["--touchdown-rate", "0.1", "--landing", "off"]):
         assert "touchdown_rate [m/s]: " in _refused_walk(capsys, *bad)
 
 
 def test_walk_contact_force(capsys):
-    """``--contact-force`` reaches the JSON (``contact_force_N``: LandingParams' 60 N
+    """``--contact-force`` reaches the JSON (``contact_force_N``: LandingParams' 50 N
     without it, null with ``--landing off``); one that is not above the 20 N convergence
     tolerance, or one with ``--landing off``, is one line naming it, exit 2."""
-    assert _short_walk(capsys)["contact_force_N"] == 60.0
-    assert _short_walk(capsys, "--contact-force", "50")["contact_force_N"] == 50.0
+    assert _short_walk(capsys)["contact_force_N"] == 50.0
+    assert _short_walk(capsys, "--contact-force", "60")["contact_force_N"] == 60.0
     assert _short_walk(capsys, "--landing", "off")["contact_force_N"] is None
     line = _refused_walk(capsys, "--contact-force", "20")
     assert "contact_force [N]: 20.0 (must be > converge_tolerance (20 N))" in line
@@ -298,10 +304,10 @@ def test_walk_contact_force(capsys):
 
 
 def test_walk_foot_rise_ratio(capsys):
-    """``--foot-rise-ratio`` reaches the JSON (``foot_rise_ratio``, the gait's 0.2 without
+    """``--foot-rise-ratio`` reaches the JSON (``foot_rise_ratio``, the gait's 0 without
     it); one outside [0, 1) is one line naming it, exit 2."""
-    assert _short_walk(capsys)["foot_rise_ratio"] == 0.2
-    assert _short_walk(capsys, "--foot-rise-ratio", "0")["foot_rise_ratio"] == 0.0
+    assert _short_walk(capsys)["foot_rise_ratio"] == 0.0
+    assert _short_walk(capsys, "--foot-rise-ratio", "0.2")["foot_rise_ratio"] == 0.2
     line = _refused_walk(capsys, "--foot-rise-ratio", "1")
     assert "foot_rise_ratio: 1.0 (must be in [0, 1))" in line
 
@@ -317,10 +323,10 @@ def test_walk_foot_rise_ratio_reaches_the_walk(monkeypatch):
         raise RuntimeError("stop here")
 
     monkeypatch.setattr(biped.episodes, "run_walk", fake_walk)
-    for argv in (["--foot-rise-ratio", "0"], []):
+    for argv in (["--foot-rise-ratio", "0.2"], []):
         with pytest.raises(RuntimeError, match="stop here"):
             main(["walk", "--duration", "0.3", *argv])
-    assert seen == [0.0, 0.2]
+    assert seen == [0.2, 0.0]
 
 
 def test_walk_single_support(capsys, monkeypatch):

@@ -111,6 +111,14 @@ def scheduler():
 
 
 SPEC = CampaignSpec(heights=(0.0, 0.04), episodes=6, landings=("pi", "off"))
+#: What a default condition's key names since the defaults revision (the values that differ
+#: from biped.stress.KEYLESS, the defaults before it): a landing that plans, and off.
+DEFAULT_PI_KEY = ";stance_reference=true;touchdown_rate_m_per_s=0.1;foot_rise_ratio=0.0"
+DEFAULT_PI_KEY += ";contact_force_N=50.0"
+DEFAULT_OFF_KEY = ";foot_rise_ratio=0.0"
+#: A results row written before the landing options and the gait were in the rows.
+LEGACY_ROW = {"terrain": "random-steps", "height_m": 0.04, "landing": "pi", "feet": "pcfs"}
+LEGACY_ROW["noise"] = 0.0
 
 
 def rows_of(path):
@@ -161,23 +169,30 @@ def test_grid_and_keys():
 
 def test_run_keys_and_conditions():
     """A campaign without ``run`` keeps the keys of the results files written before runs
-    were an option (so they resume); a ``run`` goes to the terrains that have one."""
-    old = Condition("random-steps", 0.04, "pi", "pcfs", 0.0)
-    assert old.key() == "terrain=random-steps;height_m=0.04;landing=pi;feet=pcfs;noise=0.0"
-    legacy_row = {"terrain": "random-steps", "height_m": 0.04, "landing": "pi"}
-    legacy_row |= {"feet": "pcfs", "noise": 0.0}  # a row written without run_m
-    assert Condition.from_fields(legacy_row).key() == old.key()
+    were an option (so they resume), and a row written then reads as the condition it ran
+    (the defaults of its time, :data:`biped.stress.KEYLESS`); a ``run`` goes to the terrains
+    that have one."""
+    plain = "terrain=random-steps;height_m=0.04;landing=pi;feet=pcfs;noise=0.0"
+    old = Condition(
+        "random-steps", 0.04, "pi", "pcfs", 0.0, stance_reference=False, touchdown_rate=math.inf
+    )
+    old = replace(old, foot_rise_ratio=0.2, contact_force=60.0)
+    assert old.key() == plain
+    assert Condition.from_fields(LEGACY_ROW) == old  # a row written without run_m
+    default = Condition("random-steps", 0.04, "pi", "pcfs", 0.0)
+    assert default.key() == plain + DEFAULT_PI_KEY
+    assert Condition.from_fields(json.loads(json.dumps(default.fields()))) == default
     spec = CampaignSpec(
         heights=(0.04,), terrains=("flat", "random-steps"), run=0.35, com_observers=("kinematic",)
     )
     flat, field = spec.conditions()
     assert flat.run is None and field.run == 0.35
-    assert field.key() == old.key() + ";run_m=0.35"
+    assert field.key() == plain + ";run_m=0.35" + DEFAULT_PI_KEY
     assert Condition.from_fields(json.loads(json.dumps(field.fields()))) == field
     spec = CampaignSpec(heights=(0.02,), terrains=("stairs", "flat"), run=0.4, count=3)
     stairs, flat = spec.conditions()
     assert (stairs.run, stairs.count, flat.run, flat.count) == (0.4, 3, None, None)
-    assert stairs.key().endswith(";run_m=0.4;stairs_count=3;com_observer=zmp")
+    assert stairs.key().endswith(";run_m=0.4;stairs_count=3;com_observer=zmp" + DEFAULT_PI_KEY)
     assert Condition.from_fields(json.loads(json.dumps(stairs.fields()))) == stairs
 
 
@@ -194,15 +209,15 @@ def test_combined_terrains_are_conditions():
 
 
 def test_gap_and_stance_reference_keys_and_conditions():
-    """``gap`` goes to the combinations and ``stance_reference`` to the landings that plan
-    (``off`` stays the walk without landing control, on its old key); a condition without
-    them keeps its old key, and a row written before them reads as without them."""
+    """``gap`` goes to the combinations and ``stance_reference`` (on by default) to the
+    landings that plan (``off`` stays the walk without landing control); a condition
+    without the stance reference has the key of the results files written before it was
+    the default, and a row written before it was an option reads as without it."""
     spec = CampaignSpec(
         heights=(0.04,),
         terrains=("step-up+step-down", "random-steps"),
         landings=("pi", "off"),
         gap=0.5,
-        stance_reference=True,
         com_observers=("kinematic",),
     )
     combo_pi, combo_off, field_pi, field_off = spec.conditions()
@@ -210,63 +225,77 @@ def test_gap_and_stance_reference_keys_and_conditions():
     assert [c.stance_reference for c in spec.conditions()] == [True, False, True, False]
     plain = "height_m=0.04;landing={};feet=pcfs;noise=0.0"
     assert combo_pi.key() == (
-        "terrain=step-up+step-down;" + plain.format("pi") + ";gap_m=0.5;stance_reference=true"
+        "terrain=step-up+step-down;" + plain.format("pi") + ";gap_m=0.5" + DEFAULT_PI_KEY
     )
-    assert combo_off.key() == "terrain=step-up+step-down;" + plain.format("off") + ";gap_m=0.5"
-    assert field_pi.key() == "terrain=random-steps;" + plain.format("pi") + ";stance_reference=true"
-    assert field_off.key() == "terrain=random-steps;" + plain.format("off")
+    assert combo_off.key() == (
+        "terrain=step-up+step-down;" + plain.format("off") + ";gap_m=0.5" + DEFAULT_OFF_KEY
+    )
+    assert field_pi.key() == "terrain=random-steps;" + plain.format("pi") + DEFAULT_PI_KEY
+    assert field_off.key() == "terrain=random-steps;" + plain.format("off") + DEFAULT_OFF_KEY
     for c in spec.conditions():
         assert Condition.from_fields(json.loads(json.dumps(c.fields()))) == c
-    legacy_row = {"terrain": "random-steps", "height_m": 0.04, "landing": "pi"}
-    legacy_row |= {"feet": "pcfs", "noise": 0.0}  # written before the options
-    legacy = Condition.from_fields(legacy_row)
+    without = CampaignSpec(heights=(0.04,), stance_reference=False).conditions()[0]
+    assert without.stance_reference is False and "stance" not in without.key()
+    assert Condition.from_fields(json.loads(json.dumps(without.fields()))) == without
+    legacy = Condition.from_fields(LEGACY_ROW)  # written before the options
     assert (legacy.gap, legacy.stance_reference) == (None, False)
+    assert landing_label(without.fields()) == "pi, no stance reference"
+    assert landing_label(field_pi.fields()) == "pi"  # the defaults are not named
 
 
 def test_touchdown_rate_keys_and_conditions():
-    """``touchdown_rate`` goes to the landings that plan, in the key and the fields; inf is
-    no limit (the old key); ``off`` keeps its key."""
-    spec = CampaignSpec(heights=(0.04,), landings=("pi", "off"), touchdown_rate=0.1)
+    """``touchdown_rate`` goes to the landings that plan (0.1 m/s by default), in the key and
+    the fields; inf is no limit (the key of the results files written before it was the
+    default, the fields' null); ``off`` has none."""
+    spec = CampaignSpec(heights=(0.04,), landings=("pi", "off"), touchdown_rate=0.2)
     pi, off = spec.conditions()
-    assert (pi.touchdown_rate, off.touchdown_rate) == (0.1, None)
-    assert ";touchdown_rate_m_per_s=0.1" in pi.key() and "touchdown" not in off.key()
+    assert (pi.touchdown_rate, off.touchdown_rate) == (0.2, math.inf)
+    assert ";touchdown_rate_m_per_s=0.2" in pi.key() and "touchdown" not in off.key()
     assert Condition.from_fields(json.loads(json.dumps(pi.fields()))) == pi
+    assert landing_label(pi.fields()) == "pi + touchdown rate 0.2 m/s"
+    (default,) = CampaignSpec(heights=(0.04,)).conditions()
+    assert default.touchdown_rate == 0.1  # walking.landing.DEFAULT_TOUCHDOWN_RATE
     (unlimited,) = CampaignSpec(heights=(0.04,), touchdown_rate=math.inf).conditions()
-    assert unlimited.touchdown_rate is None and "touchdown" not in unlimited.key()
+    assert unlimited.touchdown_rate == math.inf and "touchdown" not in unlimited.key()
+    assert unlimited.fields()["touchdown_rate_m_per_s"] is None
+    assert Condition.from_fields(json.loads(json.dumps(unlimited.fields()))) == unlimited
+    assert landing_label(unlimited.fields()) == "pi, no touchdown rate"
 
 
 def test_contact_force_keys_and_conditions():
-    """``contact_force`` goes to the landings that plan, in the key and the fields; the
-    default given, or none, keeps the old key; ``off`` keeps its key."""
-    spec = CampaignSpec(heights=(0.04,), landings=("pi", "off"), contact_force=50)
+    """``contact_force`` goes to the landings that plan, in the key and the fields; 60 N (the
+    default before the defaults revision) keeps the old key, and an old row's null reads as
+    60 N; ``off`` has none."""
+    spec = CampaignSpec(heights=(0.04,), landings=("pi", "off"), contact_force=60)
     pi, off = spec.conditions()
-    assert (pi.contact_force, off.contact_force) == (50.0, None)
-    assert pi.key().endswith(";contact_force_N=50.0") and "contact" not in off.key()
+    assert (pi.contact_force, off.contact_force) == (60.0, None)
+    assert "contact" not in pi.key() and "contact" not in off.key()
     assert Condition.from_fields(json.loads(json.dumps(pi.fields()))) == pi
     (default,) = CampaignSpec(heights=(0.04,)).conditions()
-    assert default.contact_force is None and "contact" not in default.key()
-    (given,) = CampaignSpec(heights=(0.04,), contact_force=60.0).conditions()
-    assert given == default  # LandingParams' default given keeps the default's key
-    legacy = {"terrain": "random-steps", "height_m": 0.04, "landing": "pi", "feet": "pcfs"}
-    assert Condition.from_fields({**legacy, "noise": 0.0}).contact_force is None
-    assert landing_label(pi.fields()) == "pi + contact force 50 N"
+    assert default.contact_force == 50.0 and default.key().endswith(";contact_force_N=50.0")
+    (given,) = CampaignSpec(heights=(0.04,), contact_force=50.0).conditions()
+    assert given == default  # LandingParams' default given is the default
+    assert Condition.from_fields(LEGACY_ROW).contact_force == 60.0
+    assert landing_label(pi.fields()) == "pi + contact force 60 N"
+    assert landing_label(default.fields()) == "pi"
 
 
 def test_foot_rise_ratio_keys_and_conditions():
     """``foot_rise_ratio`` goes to every walk, ``off``'s too (the same gait on both sides of
-    the comparison), in the key and the fields; without it the old key."""
-    spec = CampaignSpec(heights=(0.04,), landings=("pi", "off"), foot_rise_ratio=0)
+    the comparison), in the key and the fields; 0.2 (placo's, the default before the
+    defaults revision) keeps the old key, and an old row's null reads as 0.2."""
+    spec = CampaignSpec(heights=(0.04,), landings=("pi", "off"), foot_rise_ratio=0.2)
     pi, off = spec.conditions()
-    assert (pi.foot_rise_ratio, off.foot_rise_ratio) == (0.0, 0.0)
-    assert pi.key().endswith(";foot_rise_ratio=0.0") and off.key().endswith(";foot_rise_ratio=0.0")
+    assert (pi.foot_rise_ratio, off.foot_rise_ratio) == (0.2, 0.2)
+    assert "rise" not in pi.key() and "rise" not in off.key()
     assert Condition.from_fields(json.loads(json.dumps(off.fields()))) == off
     (default,) = CampaignSpec(heights=(0.04,)).conditions()
-    assert default.foot_rise_ratio is None and "rise" not in default.key()
-    (given,) = CampaignSpec(heights=(0.04,), foot_rise_ratio=0.2).conditions()
-    assert given == default  # the default given keeps the default's key
-    legacy = {"terrain": "random-steps", "height_m": 0.04, "landing": "pi", "feet": "pcfs"}
-    assert Condition.from_fields({**legacy, "noise": 0.0}).foot_rise_ratio is None
+    assert default.foot_rise_ratio == 0.0 and ";foot_rise_ratio=0.0" in default.key()
+    (given,) = CampaignSpec(heights=(0.04,), foot_rise_ratio=0).conditions()
+    assert given == default  # the default given is the default
+    assert Condition.from_fields(LEGACY_ROW).foot_rise_ratio == 0.2
     assert isinstance(spec.foot_rise_ratio, float)
+    assert condition_label(pi.fields()) == "random-steps, foot rise ratio 0.2"
 
 
 def test_single_support_keys_and_conditions():
@@ -277,14 +306,13 @@ def test_single_support_keys_and_conditions():
     assert (pi.single_support, off.single_support) == (0.35, 0.35)
     assert pi.key().endswith(";single_support_s=0.35") and off.key().endswith("_s=0.35")
     assert Condition.from_fields(json.loads(json.dumps(off.fields()))) == off
-    assert off.gait().single_support_duration == 0.35 and off.gait().foot_rise_ratio == 0.2
+    assert off.gait().single_support_duration == 0.35 and off.gait().foot_rise_ratio == 0.0
     (default,) = CampaignSpec(heights=(0.04,)).conditions()
-    assert default.single_support is None and "single" not in default.key()
+    assert default.single_support == 0.4 and "single" not in default.key()
     assert default.gait().single_support_duration == 0.4  # GaitParams' default
     (given,) = CampaignSpec(heights=(0.04,), single_support=0.4).conditions()
     assert given == default  # the default given keeps the default's key
-    legacy = {"terrain": "random-steps", "height_m": 0.04, "landing": "pi", "feet": "pcfs"}
-    assert Condition.from_fields({**legacy, "noise": 0.0}).single_support is None
+    assert Condition.from_fields(LEGACY_ROW).single_support == 0.4
     both = Condition("flat", 0.0, "pi", "pcfs", 0.0, foot_rise_ratio=0.0, single_support=0.3)
     assert (both.gait().foot_rise_ratio, both.gait().single_support_duration) == (0.0, 0.3)
     assert condition_label(pi.fields()) == "random-steps, single support 0.35 s"
@@ -323,12 +351,12 @@ def test_com_observer_keys_and_conditions():
     """The kinematic CoM keeps the old key; the observer is a grid dimension, innermost."""
     spec = CampaignSpec(heights=(0.04,), com_observers=("kinematic", "zmp"))
     kinematic, zmp = spec.conditions()
-    assert kinematic.key() == "terrain=random-steps;height_m=0.04;landing=pi;feet=pcfs;noise=0.0"
-    assert zmp.key() == kinematic.key() + ";com_observer=zmp"
+    plain = "terrain=random-steps;height_m=0.04;landing=pi;feet=pcfs;noise=0.0"
+    assert kinematic.key() == plain + DEFAULT_PI_KEY
+    assert zmp.key() == plain + ";com_observer=zmp" + DEFAULT_PI_KEY
     assert Condition.from_fields(json.loads(json.dumps(zmp.fields()))) == zmp
-    legacy_row = {"terrain": "random-steps", "height_m": 0.04, "landing": "pi"}
-    legacy_row |= {"feet": "pcfs", "noise": 0.0}  # written before the option
-    assert Condition.from_fields(legacy_row) == kinematic
+    legacy = Condition.from_fields(LEGACY_ROW)  # written before the option
+    assert legacy.com_observer == "kinematic" and legacy.key() == plain
     with pytest.raises(InvalidParameterError, match="CoM observer: 'imu'"):
         CampaignSpec(heights=(0.04,), com_observers=("imu",))
     # Without com_observers, each feet's default: zmp on PCFS feet, kinematic on rigid.
@@ -369,17 +397,21 @@ def test_run_episode_passes_the_run_on(monkeypatch):
         condition = Condition("step-up+stairs", 0.03, "pid", "pcfs", 0.0, gap=0.4)
         run_episode(replace(condition, stance_reference=True), 2, None)
     assert gaps == [None, None, None, 0.4]
-    assert landings == [("pi", False)] * 3 + [("pid", True)]
-    assert rates == [math.inf] * 4
+    assert landings == [("pi", True)] * 3 + [("pid", True)]  # the default, then given
+    assert rates == [0.1] * 4  # walking.landing.DEFAULT_TOUCHDOWN_RATE
     with pytest.raises(RuntimeError, match="stop here"):
-        run_episode(Condition("flat", 0.0, "pi", "pcfs", 0.0, touchdown_rate=0.1), 1, None)
-    assert rates[-1] == 0.1
+        condition = Condition("flat", 0.0, "pi", "pcfs", 0.0, stance_reference=False)
+        run_episode(replace(condition, touchdown_rate=math.inf), 1, None)
+    assert landings[-1] == ("pi", False) and rates[-1] == math.inf
     with pytest.raises(RuntimeError, match="stop here"):
-        run_episode(Condition("flat", 0.0, "pi", "pcfs", 0.0, contact_force=50.0), 1, None)
-    assert set(forces[:-1]) == {60.0} and forces[-1] == 50.0  # LandingParams' default, then 50
+        run_episode(Condition("flat", 0.0, "off", "pcfs", 0.0), 1, None)
+    assert landings[-1] == ("off", False) and rates[-1] == math.inf  # off plans no landing
     with pytest.raises(RuntimeError, match="stop here"):
-        run_episode(Condition("flat", 0.0, "off", "pcfs", 0.0, foot_rise_ratio=0.0), 1, None)
-    assert set(ratios[:-1]) == {0.2} and ratios[-1] == 0.0  # the gait's default, then 0
+        run_episode(Condition("flat", 0.0, "pi", "pcfs", 0.0, contact_force=60.0), 1, None)
+    assert set(forces[:-2]) == {50.0} and forces[-1] == 60.0  # LandingParams' default, then 60
+    with pytest.raises(RuntimeError, match="stop here"):
+        run_episode(Condition("flat", 0.0, "off", "pcfs", 0.0, foot_rise_ratio=0.2), 1, None)
+    assert set(ratios[:-1]) == {0.0} and ratios[-1] == 0.2  # the gait's default, then 0.2
     with pytest.raises(RuntimeError, match="stop here"):
         run_episode(Condition("flat", 0.0, "off", "pcfs", 0.0, single_support=0.35), 1, None)
     assert singles[-1] == 0.35 and set(singles[:-1]) == {0.4}  # the gait's default, then 0.35
@@ -403,9 +435,9 @@ def test_cli_run_reaches_the_conditions_and_the_table(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "| random-steps, run 0.35 m | 2 | pi |" in out
     assert "| random-steps, run 0.35 m, kinematic CoM observer | 2 | pi |" in out
-    ratio = ["--foot-rise-ratio", "0", "--out", str(tmp_path / "ratio")]
+    ratio = ["--foot-rise-ratio", "0.2", "--out", str(tmp_path / "ratio")]
     assert main_for_tests([*argv, *ratio], episode_fn=fake_episode) == 0
-    assert "| random-steps, run 0.35 m, foot rise ratio 0 | 2 | pi |" in capsys.readouterr().out
+    assert "| random-steps, run 0.35 m, foot rise ratio 0.2 | 2 | pi |" in capsys.readouterr().out
     single = ["--single-support", "0.35", "--out", str(tmp_path / "single")]
     assert main_for_tests([*argv, *single], episode_fn=fake_episode) == 0
     out = capsys.readouterr().out
@@ -416,15 +448,15 @@ def test_cli_run_reaches_the_conditions_and_the_table(tmp_path, capsys):
 
 def test_cli_gap_and_stance_reference_reach_the_table(tmp_path, capsys):
     argv = ["--heights", "0.02", "--episodes", "2", "--workers", "1", "--json"]
-    argv += ["--terrain", "step-up+step-down", "--gap", "0.5", "--stance-reference"]
-    argv += ["--landing", "pi,off", "--touchdown-rate", "0.1", "--out", str(tmp_path)]
+    argv += ["--terrain", "step-up+step-down", "--gap", "0.5", "--no-stance-reference"]
+    argv += ["--landing", "pi,off", "--touchdown-rate", "0.2", "--out", str(tmp_path)]
     assert main_for_tests(argv, episode_fn=fake_episode) == 0
     summary = json.loads(capsys.readouterr().out)
     entries = [(e["gap_m"], e["landing"], e["stance_reference"]) for e in summary["conditions"]]
-    assert entries == [(0.5, "pi", True), (0.5, "off", False)]
+    assert entries == [(0.5, "pi", False), (0.5, "off", False)]
     table = (tmp_path / "summary.md").read_text()
     assert (
-        "| step-up+step-down, gap 0.5 m | 2 | pi + stance reference + touchdown rate 0.1 m/s "
+        "| step-up+step-down, gap 0.5 m | 2 | pi, no stance reference + touchdown rate 0.2 m/s "
         "| pcfs |"
     ) in table
     assert "| step-up+step-down, gap 0.5 m | 2 | off | pcfs |" in table
@@ -432,9 +464,15 @@ def test_cli_gap_and_stance_reference_reach_the_table(tmp_path, capsys):
     assert sorted((r["landing"], r["stance_reference"], r["gap_m"]) for r in rows) == [
         ("off", False, 0.5),
         ("off", False, 0.5),
-        ("pi", True, 0.5),
-        ("pi", True, 0.5),
+        ("pi", False, 0.5),
+        ("pi", False, 0.5),
     ]
+    # The defaults: the stance reference on, the landing labelled by its mode alone.
+    argv = ["--heights", "0.02", "--episodes", "1", "--workers", "1", "--json"]
+    assert main_for_tests([*argv, "--out", str(tmp_path / "d")], episode_fn=fake_episode) == 0
+    (entry,) = json.loads(capsys.readouterr().out)["conditions"]
+    assert (entry["stance_reference"], entry["touchdown_rate_m_per_s"]) == (True, 0.1)
+    assert "| random-steps | 2 | pi | pcfs |" in (tmp_path / "d" / "summary.md").read_text()
 
 
 @pytest.mark.parametrize(
@@ -613,6 +651,28 @@ def test_paired_comparisons_count_seed_by_seed():
     ]
     # A generator works as well as a list.
     assert paired_comparisons(iter(all_rows), [pi, off, rigid, other]) == pairs
+
+
+def test_paired_comparisons_name_the_landing_options_between_landings_that_plan():
+    """Between two landings that plan, a landing option that differs is named (the table
+    shows a touchdown rate that is not limited as inf); between pi and off, off has no
+    landing options, so the landing alone is."""
+    from biped.stress import _paired_table
+
+    def rows(condition):
+        return [{"key": condition.key(), **condition.fields(), "seed": 0, "success": True}]
+
+    pi = Condition("random-steps", 0.04, "pi", "pcfs", 0.0)
+    unlimited = Condition("random-steps", 0.04, "pi", "pcfs", 0.0, touchdown_rate=math.inf)
+    off = Condition("random-steps", 0.04, "off", "pcfs", 0.0)
+    pairs = paired_comparisons(rows(pi) + rows(unlimited) + rows(off), [pi, unlimited, off])
+    assert [p["differs"] for p in pairs] == [
+        {"touchdown_rate_m_per_s": [0.1, None]},
+        {"landing": ["pi", "off"]},
+        {"landing": ["pi", "off"]},
+    ]
+    table = _paired_table(pairs[:1])
+    assert "| touchdown_rate_m_per_s 0.1 | touchdown_rate_m_per_s inf | 1 | 1 |" in table
 
 
 def test_paired_comparisons_need_the_same_course_and_common_seeds():
@@ -1066,14 +1126,14 @@ def test_unknown_steps_options_reach_the_walks(benchmarks_on_path, monkeypatch):
         math.inf,
         0.0,
     )
-    assert pi.contact_force == off.contact_force == 60.0  # LandingParams' default
+    assert pi.contact_force == off.contact_force == 50.0  # LandingParams' default
     seen.clear()
     for landing in ("pi", "off"):
         with pytest.raises(RuntimeError, match="stop here"):
-            options = LandingOptions(True, 0.1, 0.0, 50.0)
+            options = LandingOptions(True, 0.1, 0.0, 60.0)
             bench.episode(("step-up", 0.04, landing, "pcfs", 1.1, None, options))
     (pi, _, _), (off, _, _) = seen
-    assert (pi.contact_force, off.contact_force) == (50.0, 60.0)  # off plans no landing
+    assert (pi.contact_force, off.contact_force) == (60.0, 50.0)  # off plans no landing
     gaits = []
 
     def gait_course(terrain, height, **kwargs):
@@ -1120,14 +1180,14 @@ def test_fall_modes_options_reach_the_walk(benchmarks_on_path, monkeypatch):
 @pytest.mark.parametrize(
     "argv, options, rate",
     [
-        ([], (False, math.inf, 0.2, None, None), None),
+        ([], (True, 0.1, 0.0, None, None), 0.1),  # the defaults
         (
-            ["--stance-reference", "--touchdown-rate", "0.1", "--foot-rise-ratio", "0"],
-            (True, 0.1, 0.0, None, None),
-            0.1,
+            ["--no-stance-reference", "--touchdown-rate", "inf", "--foot-rise-ratio", "0.2"],
+            (False, math.inf, 0.2, None, None),
+            None,
         ),
-        (["--contact-force", "50"], (False, math.inf, 0.2, 50.0, None), None),
-        (["--single-support", "0.35"], (False, math.inf, 0.2, None, 0.35), None),
+        (["--contact-force", "60"], (True, 0.1, 0.0, 60.0, None), 0.1),
+        (["--single-support", "0.35"], (True, 0.1, 0.0, None, 0.35), 0.1),
     ],
 )
 def test_fall_modes_main_passes_the_options(

@@ -25,9 +25,10 @@ class GaitParams:
     foot_height: float = 0.08  # swing apex [m] (over unknown rises: README, unknown terrain)
     # Share of the swing spent at the apex (placo's walk_foot_rise_ratio): the foot rises
     # over the first (1 - r) / 2 of the swing and comes down over the last (1 - r) / 2.
-    # 0: the apex at mid-swing, where the landing starts, and the descent the whole second
-    # half, 20 % slower near the ground (the experiment log's fifteenth round) [-]
-    foot_rise_ratio: float = 0.2
+    # 0 (the default since the defaults revision): the apex at mid-swing, where the
+    # landing starts, and the descent the whole second half, 20 % slower near the ground
+    # than placo's 0.2 (the experiment log's fifteenth round) [-]
+    foot_rise_ratio: float = 0.0
     feet_spacing: float = 0.237  # lateral distance between the feet [m] (G1 stance)
     foot_length: float = 0.17  # support polygon length [m] (G1 sole contacts)
     foot_width: float = 0.09  # support polygon width [m]

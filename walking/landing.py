@@ -63,10 +63,18 @@ import numpy as np
 from pcfs.errors import InvalidParameterError, check_finite, check_non_negative, check_positive
 from pcfs.landing import LandingController, LandingGains, LowPassFilter, make_controller
 
-__all__ = ["LANDING_MODES", "FootLanding", "LandingParams", "LandingRecord"]
+__all__ = [
+    "DEFAULT_TOUCHDOWN_RATE",
+    "LANDING_MODES",
+    "FootLanding",
+    "LandingParams",
+    "LandingRecord",
+]
 
 #: ``--landing`` choices: the three force controllers, and ``off`` (the flat-ground walk).
 LANDING_MODES = ("pi", "pid", "compliance", "off")
+#: The touchdown rate of the landings that plan (``LandingParams.touchdown_rate``) [m/s].
+DEFAULT_TOUCHDOWN_RATE = 0.1
 
 
 @dataclass(frozen=True)
@@ -86,7 +94,10 @@ class LandingParams:
     kd: float = 1.0e-7  # K_D, pid only [m s/N]
     kc: float = 2.0e5  # K_c, compliance only [N/m]
     start_fraction: float = 0.5  # swing fraction where force control starts [-]
-    contact_force: float = 60.0  # F_r after touchdown, before the weight transfer [N]
+    # F_r after touchdown, before the weight transfer; the foot has found the ground at
+    # contact_force - converge_tolerance (50 N since the defaults revision, found at 30 N:
+    # the experiment log's seventeenth round; 60 N before) [N]
+    contact_force: float = 50.0
     search_force: float = 250.0  # F_r after the planned touchdown, before touchdown [N]
     force_ramp_time: float = 0.05  # F_r ramp from 0 to contact_force [s]
     reach_limit: float = 0.07  # largest |integral offset| [m]
@@ -123,23 +134,30 @@ class LandingParams:
     roll_weight: float = 10.0  # a partly landed foot's roll against its pitch [-]
     # The swing foot's predicted ground and the CoM height follow the stance foot's
     # command (``stance_depth`` above it) instead of its felt height: the body stands where
-    # the landed foot's frozen command puts it, which the felt ground does not say. Off by
-    # default (measured, not yet the default: the README's landing section). The landing
-    # log's ``predicted_height`` stays the felt ground under the stance foot either way.
-    stance_reference: bool = False
+    # the landed foot's frozen command puts it, which the felt ground does not say. None:
+    # the mode's default, on for the landings that plan and off for ``off`` (the defaults
+    # revision; before it, off for every mode). The landing log's ``predicted_height``
+    # stays the felt ground under the stance foot either way.
+    stance_reference: bool | None = None
     # ... how far a landed foot's frozen command sits below its felt ground on flat ground,
     # with the default gains (measured: 3.3 to 4.1 mm over nine flat steps) [m]
     stance_depth: float = 0.0036
     # After touchdown the planned height x2r comes down at most this fast. Against a
     # reference still descending at v the integral holds the force v / K_I above F_r
     # (a foot meeting an unknown step up in its descent: 0.5-0.7 m/s, 500-700 N); at
-    # this rate at most rate / K_I (0.1 m/s: 100 N). inf: as planned (the default;
-    # measured, not the default: the experiment log's fourteenth round) [m/s]
-    touchdown_rate: float = math.inf
+    # this rate at most rate / K_I (0.1 m/s: 100 N). inf: as planned. None: the mode's
+    # default, DEFAULT_TOUCHDOWN_RATE for the landings that plan and inf for ``off`` (the
+    # defaults revision; before it, inf: the experiment log's fourteenth round) [m/s]
+    touchdown_rate: float | None = None
 
     def __post_init__(self) -> None:
         if self.mode not in LANDING_MODES:
             raise InvalidParameterError("landing", self.mode, f"one of {', '.join(LANDING_MODES)}")
+        set_ = object.__setattr__  # frozen: the mode's defaults resolved once, here
+        if self.stance_reference is None:
+            set_(self, "stance_reference", self.enabled)
+        if self.touchdown_rate is None:
+            set_(self, "touchdown_rate", DEFAULT_TOUCHDOWN_RATE if self.enabled else math.inf)
         for name in (
             "kp",
             "ki",
@@ -208,7 +226,7 @@ class LandingParams:
         cls,
         mode: str,
         *,
-        stance_reference: bool = False,
+        stance_reference: bool | None = None,
         touchdown_rate: float | None = None,
         contact_force: float | None = None,
     ) -> LandingParams:
@@ -216,14 +234,18 @@ class LandingParams:
 
         Args:
             mode: One of :data:`LANDING_MODES`.
-            stance_reference: ``stance_reference``.
-            touchdown_rate: ``touchdown_rate`` [m/s]; None: the default (unlimited).
+            stance_reference: ``stance_reference``; None: the mode's default (on for the
+                landings that plan, off for ``off``).
+            touchdown_rate: ``touchdown_rate`` [m/s]; None: the mode's default
+                (:data:`DEFAULT_TOUCHDOWN_RATE` for the landings that plan, inf for
+                ``off``); inf: not limited.
             contact_force: ``contact_force`` [N]; None: the default.
         """
-        given = {"touchdown_rate": touchdown_rate, "contact_force": contact_force}
+        given = {"contact_force": contact_force}
         return cls(
             mode=mode,
             stance_reference=stance_reference,
+            touchdown_rate=touchdown_rate,
             **{name: value for name, value in given.items() if value is not None},
         )
 
