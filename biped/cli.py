@@ -33,6 +33,9 @@ __all__ = ["main"]
 
 #: Exit code of a run whose results were printed but whose output file was not written.
 EXIT_OUTPUT_FAILED = 1
+#: ``biped walk``'s simulated time without ``--duration`` (a terrain's course: at least
+#: long enough to reach its goal at 60 % of ``--vx``, as :func:`biped.episodes.run_course`) [s]
+DEFAULT_WALK_DURATION = 30.0
 
 
 class _Progress:
@@ -187,8 +190,14 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     gait = GaitParams.with_options(
         foot_rise_ratio=args.foot_rise_ratio, single_support=args.single_support
     )
-    if not args.duration > 0:
-        raise BipedError(f"--duration must be > 0, got {args.duration}")
+    duration = args.duration
+    if duration is None:
+        duration = DEFAULT_WALK_DURATION
+        if terrain.goal_x is not None and args.vx > 0:
+            # run_course's rule: long enough to reach the goal at 60 % of vx
+            duration = max(duration, 1.0 + terrain.goal_x / (0.6 * args.vx))
+    if not duration > 0:
+        raise BipedError(f"--duration must be > 0, got {duration}")
     log_path = check_output_file("--log", args.log, (".npz",))
     command = WalkCommand(args.vx, args.vy, args.yaw_rate)
     push = (
@@ -200,7 +209,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     progress = _Progress(not args.json, "walking")
     result = run_walk(
         command,
-        args.duration,
+        duration,
         terrain=terrain,
         push=push,
         gait=gait,
@@ -389,8 +398,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--duration",
         type=float,
-        default=30.0,
-        help="simulated time [s]; a terrain walk ends once its course is crossed",
+        help=f"simulated time [s] (default {DEFAULT_WALK_DURATION:g}; on a terrain, at least "
+        "long enough to reach the course's goal at 60 %% of --vx); a terrain walk ends once "
+        "its course is crossed",
     )
     p.add_argument("--vx", type=float, default=0.2, help="forward speed [m/s]")
     p.add_argument("--vy", type=float, default=0.0, help="leftward speed [m/s]")

@@ -312,6 +312,31 @@ def test_walk_foot_rise_ratio(capsys):
     assert "foot_rise_ratio: 1.0 (must be in [0, 1))" in line
 
 
+def test_walk_duration_defaults_to_the_course(monkeypatch):
+    """Without ``--duration`` a walk lasts 30 s, and a terrain walk at least long enough to
+    reach its course's goal at 60 % of ``--vx`` (run_course's rule): a combined course
+    walked with the landing's waits outlasts 30 s (measured: stairs+slope+step-down at
+    5.0 m of its 5.5 m goal after 30 s)."""
+    import biped.episodes
+    from biped.terrain import make_terrain
+
+    seen = []
+
+    def fake_walk(command, duration, **kwargs):
+        seen.append(duration)
+        raise RuntimeError("stop here")
+
+    monkeypatch.setattr(biped.episodes, "run_walk", fake_walk)
+    for argv in ([], ["--terrain", "step-up"], ["--terrain", "stairs+slope+step-down"]):
+        with pytest.raises(RuntimeError, match="stop here"):
+            main(["walk", *argv])
+    with pytest.raises(RuntimeError, match="stop here"):
+        main(["walk", "--terrain", "stairs+slope+step-down", "--duration", "12"])
+    goal = make_terrain("stairs+slope+step-down", 0.04).goal_x
+    assert goal > 5.0
+    assert seen == [30.0, 30.0, pytest.approx(1.0 + goal / (0.6 * 0.2), abs=1e-12), 12.0]
+
+
 def test_walk_foot_rise_ratio_reaches_the_walk(monkeypatch):
     """The gait that ``run_walk`` is given carries the ratio (not only the JSON's echo)."""
     import biped.episodes
