@@ -147,7 +147,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
 
     import numpy as np
 
-    from biped.episodes import run_walk
+    from biped.episodes import course_duration, run_walk
     from biped.errors import BipedError
     from biped.model import default_com_observer
     from biped.provenance import versions
@@ -193,9 +193,8 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     duration = args.duration
     if duration is None:
         duration = DEFAULT_WALK_DURATION
-        if terrain.goal_x is not None and args.vx > 0:
-            # run_course's rule: long enough to reach the goal at 60 % of vx
-            duration = max(duration, 1.0 + terrain.goal_x / (0.6 * args.vx))
+        if terrain.goal_x is not None and args.vx > 0:  # run_course's rule
+            duration = max(duration, course_duration(terrain.goal_x, args.vx))
     if not duration > 0:
         raise BipedError(f"--duration must be > 0, got {duration}")
     log_path = check_output_file("--log", args.log, (".npz",))

@@ -21,6 +21,7 @@ __all__ = [
     "StandResult",
     "SURPRISE_TOLERANCE",
     "WalkResult",
+    "course_duration",
     "run_course",
     "run_stand",
     "run_walk",
@@ -526,6 +527,18 @@ def split_landing_peaks(
     return unpredicted, predicted
 
 
+def course_duration(goal_x: float, vx: float) -> float:
+    """Long enough to reach a course's goal at 60 % of the forward speed command [s].
+
+    ``1 + goal_x / (0.6 vx)``: the walks slow down where the plan waits for a landing.
+
+    Args:
+        goal_x: Where the course is crossed [m].
+        vx: Forward speed command, > 0 [m/s].
+    """
+    return 1.0 + goal_x / (0.6 * vx)
+
+
 def run_course(
     terrain: str,
     height: float,
@@ -551,7 +564,7 @@ def run_course(
         landing: Landing mode.
         feet: ``pcfs`` or ``rigid``.
         noise: Sensor noise scale.
-        duration: Time limit [s]; default: long enough to reach the goal at 60 % of ``vx``.
+        duration: Time limit [s]; default: :func:`course_duration` of the goal.
         vx: Forward speed command [m/s].
         distance: Where the terrain starts [m] (default: :func:`make_terrain`'s).
         run: Length of each stair, foothold or soft plate [m] (default: the terrain's).
@@ -568,8 +581,7 @@ def run_course(
         terrain, height=height, seed=seed, run=run, count=count, gap=gap, **options
     )
     if duration is None:
-        goal = course.goal_x if course.goal_x is not None else 3.0
-        duration = 1.0 + goal / (0.6 * vx)
+        duration = course_duration(course.goal_x if course.goal_x is not None else 3.0, vx)
     return run_walk(
         command=WalkCommand(vx=vx),
         duration=duration,

@@ -141,20 +141,18 @@ class Condition:
         # The walking package is imported only for a default to resolve (it imports placo).
         set_ = object.__setattr__  # frozen: the defaults resolved once, here
         plans = self.landing != "off"
-        if self.stance_reference is None or (plans and self.touchdown_rate is None):
+        unresolved = self.stance_reference is None or self.touchdown_rate is None
+        if unresolved or (plans and self.contact_force is None):
             from walking.landing import LandingParams
 
-            default = LandingParams(mode=self.landing if self.landing in LANDINGS else "pi")
+            # Every landing that plans has the same defaults; off has no landing options.
+            default = LandingParams(mode="pi" if plans else "off")
             if self.stance_reference is None:
-                set_(self, "stance_reference", bool(default.stance_reference) and plans)
+                set_(self, "stance_reference", default.stance_reference)
             if self.touchdown_rate is None:
                 set_(self, "touchdown_rate", float(default.touchdown_rate))
-        if self.touchdown_rate is None:
-            set_(self, "touchdown_rate", math.inf)
-        if plans and self.contact_force is None:
-            from walking.landing import LandingParams
-
-            set_(self, "contact_force", float(LandingParams().contact_force))
+            if plans and self.contact_force is None:
+                set_(self, "contact_force", float(default.contact_force))
         if self.foot_rise_ratio is None or self.single_support is None:
             from walking import GaitParams
 
