@@ -7,6 +7,9 @@ fixed here at their unloaded positions.
 
 from __future__ import annotations
 
+import re
+from functools import lru_cache
+
 import numpy as np
 import placo
 from numpy.typing import NDArray
@@ -14,16 +17,34 @@ from numpy.typing import NDArray
 from biped.errors import FrameNotFoundError
 from biped.g1 import JOINT_NAMES, PcfsFootParams, pcfs_urdf
 
-__all__ = ["load_placo_robot", "placo_frame", "set_placo_state"]
+__all__ = ["kinematic_urdf", "load_placo_robot", "placo_frame", "set_placo_state"]
 
 
 def load_placo_robot(params: PcfsFootParams = PcfsFootParams()) -> placo.HumanoidRobot:
     """A new placo ``HumanoidRobot`` of the G1 with PCFS frames (self-collisions off).
 
-    The URDF is handed to placo as text (its mesh paths are absolute), so that no file is
-    left behind: each process wrote one to a temporary folder before and never removed it.
+    The URDF is handed to placo as text, so that no file is left behind: each process wrote
+    one to a temporary folder before and never removed it. It is :func:`kinematic_urdf`'s:
+    the kinematics and inertias of :func:`biped.g1.pcfs_urdf`, without its meshes.
     """
-    return placo.HumanoidRobot("", placo.Flags.ignore_collisions, pcfs_urdf(params))
+    return placo.HumanoidRobot("", placo.Flags.ignore_collisions, kinematic_urdf(params))
+
+
+@lru_cache(maxsize=4)
+def kinematic_urdf(params: PcfsFootParams = PcfsFootParams()) -> str:
+    """:func:`biped.g1.pcfs_urdf` without its ``<visual>`` and ``<collision>`` elements.
+
+    The estimator, the standing balance and the walking controller each load a placo robot
+    and use its kinematics and inertias only (self-collisions are off, nothing is drawn).
+    Pinocchio reads every mesh a URDF names: 1.8 s a robot from the whole URDF, 4 ms
+    from this one, with the same links, joints, frames and masses (a test compares the
+    two robots' frames and centre of mass).
+    """
+    return _GEOMETRY.sub("", pcfs_urdf(params))
+
+
+# A link's visual or collision element, with what it holds (URDF elements do not nest).
+_GEOMETRY = re.compile(r"<(visual|collision)\b[^>]*?(?:/>|>.*?</\1\s*>)", re.S)
 
 
 def placo_frame(robot: placo.HumanoidRobot, name: str) -> NDArray[np.float64]:

@@ -11,7 +11,7 @@ import pytest
 
 from biped.errors import BipedError, FrameNotFoundError
 from biped.g1 import FOOT_SIDES, JOINT_NAMES, TOES, PcfsFootParams, pcfs_urdf
-from biped.kinematics import load_placo_robot, placo_frame, set_placo_state
+from biped.kinematics import kinematic_urdf, load_placo_robot, placo_frame, set_placo_state
 from biped.model import FEET, compile_scene, default_com_observer, export_model
 from pcfs.mujoco_foot import warning_counts
 
@@ -42,20 +42,33 @@ def test_same_total_mass(model, placo_robot):
 
 def test_placo_robot_leaves_no_file(tmp_path, monkeypatch):
     """Loading the placo robot writes nothing to the temporary folder (each process left a
-    URDF there before), and gives the robot that placo loads from the same URDF in a file."""
+    URDF there before), and gives the robot that placo loads from the whole URDF, meshes
+    included, in a file: the same frames, mass and centre of mass over random
+    configurations (to 1e-12; the kinematic URDF drops only visual and collision
+    geometry)."""
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     robot = load_placo_robot()
     assert list(tmp_path.iterdir()) == []
+    urdf = kinematic_urdf(PcfsFootParams())
+    assert "<mesh" not in urdf and "<visual" not in urdf and "<collision" not in urdf
+    assert urdf.count("<inertial") == pcfs_urdf(PcfsFootParams()).count("<inertial")
     path = tmp_path / "robot.urdf"
     path.write_text(pcfs_urdf(PcfsFootParams()))
     from_file = placo.HumanoidRobot(str(path), placo.Flags.ignore_collisions)
     assert sorted(robot.frame_names()) == sorted(from_file.frame_names())
-    for r in (robot, from_file):
-        r.update_kinematics()
-    for name in FRAMES:
-        np.testing.assert_allclose(
-            placo_frame(robot, name), placo_frame(from_file, name), atol=1e-12
-        )
+    assert robot.total_mass() == pytest.approx(from_file.total_mass(), abs=1e-12)
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        quat = rng.normal(size=4)
+        joints = {name: float(rng.uniform(-0.5, 0.5)) for name in JOINT_NAMES}
+        base = rng.uniform(-1.0, 1.0, 3)
+        for r in (robot, from_file):
+            set_placo_state(r, base, quat / np.linalg.norm(quat), joints)
+        np.testing.assert_allclose(robot.com_world(), from_file.com_world(), atol=1e-12)
+        for name in FRAMES:
+            np.testing.assert_allclose(
+                placo_frame(robot, name), placo_frame(from_file, name), atol=1e-12
+            )
 
 
 def test_frames_agree_over_random_configurations(model, placo_robot):
