@@ -83,7 +83,10 @@ class PcfsFootParams:
     toe_mass: float = 0.05  # each toe [kg]
     toe_armature: float = 0.15  # each toe slide [kg]
     toe_travel: float = 0.015  # slide range each way [m]
-    toe_radius: float = 0.005  # contact sphere [m] (the G1's sole spheres)
+    # Contact sphere [m]; its bottom is the contact point, at the G1 sole spheres' bottom.
+    # 3 mm (the G1's spheres are 5 mm): a toe pressed against a step's riser touches it
+    # level with its centre and is felt at its bottom, one radius low (README).
+    toe_radius: float = 0.003
     front_x: float = 0.12  # toes' x in the ankle roll frame [m] (G1 sole spheres)
     rear_x: float = -0.05  # heels' x [m]
     # Wider than the G1's sole spheres (|y| 0.03 and 0.025 m): a 9 cm wide foot (README).
