@@ -16,9 +16,9 @@ points (front/rear, left/right); ``trunk`` is the torso link's origin.
 from __future__ import annotations
 
 import re
-import sys
 from dataclasses import dataclass
 from functools import lru_cache
+from importlib import metadata
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +36,8 @@ __all__ = [
     "pcfs_urdf",
 ]
 
+#: The distribution shipping the G1 and its folder relative to the distribution root.
+G1_DISTRIBUTION = "example-robot-data"
 G1_RELATIVE = Path("cmeel.prefix/share/example-robot-data/robots/g1_description")
 G1_URDF = "urdf/g1_29dof_rev_1_0.urdf"
 MESH_PREFIX = "package://example-robot-data/robots/g1_description/meshes/"
@@ -128,15 +130,21 @@ class PcfsFootParams:
 def g1_description_dir() -> Path:
     """Folder of the G1 description inside the installed ``example-robot-data``.
 
+    Found through the distribution's metadata (:mod:`importlib.metadata`), which knows
+    where the wheel put its ``cmeel.prefix`` tree.
+
     Raises:
         ModelNotFoundError: it is not installed; lists the folders searched.
     """
-    searched = []
-    for entry in sys.path:
-        candidate = Path(entry) / G1_RELATIVE
-        searched.append(str(candidate))
+    try:
+        distribution = metadata.distribution(G1_DISTRIBUTION)
+    except metadata.PackageNotFoundError:
+        searched = [f"the installed distributions (no {G1_DISTRIBUTION!r})"]
+    else:
+        candidate = Path(distribution.locate_file(G1_RELATIVE))
         if (candidate / G1_URDF).is_file():
             return candidate
+        searched = [str(candidate)]
     raise ModelNotFoundError("example-robot-data's G1 description", searched)
 
 

@@ -1,11 +1,16 @@
 """Stability analysis of the landing loop: continuous (the paper) and sampled (beyond it).
 
-Continuous loop, after touchdown, bilateral linear ground (``shared/design/landing-model.md``):
+Continuous loop, after touchdown, on a bilateral linear ground, in the symbols of the PCFS
+landing-control paper (International Journal of Advanced Robotic Systems,
+doi:10.5772/7238) and of :mod:`pcfs.landing.model`:
 
 * PI:  ``a0 s^3 + a1 s^2 + a2 s + a3`` with ``a0 = m (1 + K_P K_f)``,
   ``a1 = C_g (1 + K_P K_f) + m K_I K_f``, ``a2 = K_g (1 + K_P K_f) + K_f + C_g K_I K_f``,
   ``a3 = K_g K_I K_f`` — Hurwitz for every ``K_g, C_g > 0`` when ``K_P >= 0, K_I > 0``.
-* PID: the quartic ``b0 .. b4``; some grounds destabilise it.
+* PID: ``b0 s^4 + b1 s^3 + b2 s^2 + b3 s + b4`` with ``b0 = m K_D K_f``,
+  ``b1 = C_g K_D K_f + m (1 + K_P K_f)``, ``b2 = C_g (1 + K_P K_f) + K_D K_f K_g + m K_I K_f``,
+  ``b3 = K_g (1 + K_P K_f) + K_f + C_g K_I K_f``, ``b4 = K_g K_I K_f``; some grounds
+  destabilise it.
 
 Each pole set is computed two independent ways: the roots of the characteristic polynomial
 and the eigenvalues of a state-space model built from the equations of motion.
@@ -75,7 +80,7 @@ def symbolic_polynomials() -> dict[str, sp.Expr]:
     Returns:
         ``{"s", "pi", "pid", "pi_transfer"}``: the variable ``s``, the PI and PID
         characteristic polynomials (numerators of the closed loop, expanded, leading
-        coefficients as in the design note) and ``ΔX1 / H`` for PI.
+        coefficients as in the module docstring) and ``ΔX1 / H`` for PI.
     """
     s, m, kf, kg, cg, kp, ki, kd, h = sp.symbols("s m K_f K_g C_g K_P K_I K_D H", positive=True)
     dx1, dx2, df = sp.symbols("dX1 dX2 dF")

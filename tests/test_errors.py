@@ -11,9 +11,12 @@ from __future__ import annotations
 
 import pickle
 from concurrent.futures import ProcessPoolExecutor
+from importlib import metadata
+from pathlib import Path
 
 import pytest
 
+from biped import g1
 from biped.errors import FrameNotFoundError, ModelNotFoundError
 from pcfs.errors import InvalidParameterError, OutputPathError, UnknownControllerError
 
@@ -48,3 +51,29 @@ def test_error_raised_in_a_worker_process_comes_back_whole() -> None:
     assert isinstance(error, InvalidParameterError)
     assert (error.name, error.value, error.requirement) == ("terrain seed", -1, "an integer >= 0")
     assert str(error) == "invalid terrain seed: -1 (must be an integer >= 0)"
+
+
+def test_g1_description_is_the_file_the_distribution_installed() -> None:
+    """Cross-check through the wheel's RECORD: the URDF listed there is the one found."""
+    dist = metadata.distribution("example-robot-data")
+    listed = [
+        dist.locate_file(f)
+        for f in dist.files or ()
+        if f.as_posix().endswith(f"/g1_description/{g1.G1_URDF}")
+    ]
+    assert [g1.g1_description_dir() / g1.G1_URDF] == listed
+
+
+def test_missing_example_robot_data_names_what_was_searched(monkeypatch) -> None:
+    monkeypatch.setattr(g1, "G1_DISTRIBUTION", "no-such-distribution")
+    with pytest.raises(ModelNotFoundError, match="'no-such-distribution'") as info:
+        g1.g1_description_dir()
+    assert info.value.what == "example-robot-data's G1 description"
+
+
+def test_distribution_without_the_g1_lists_the_folder_searched(monkeypatch) -> None:
+    monkeypatch.setattr(g1, "G1_RELATIVE", Path("no/such/g1_description"))
+    expected = str(metadata.distribution("example-robot-data").locate_file(g1.G1_RELATIVE))
+    with pytest.raises(ModelNotFoundError) as info:
+        g1.g1_description_dir()
+    assert info.value.searched == (expected,)

@@ -1,7 +1,8 @@
 """Tests of pcfs.landing: model, controllers, scenario, simulation.
 
-Sources: the design note (shared/design/landing-model.md), the issue's numbers, and
-static equilibria derived by hand in each test's docstring.
+Sources: the 1-DOF landing model of the PCFS landing-control paper (International Journal
+of Advanced Robotic Systems, doi:10.5772/7238), the issue's numbers, and static equilibria
+derived by hand in each test's docstring.
 """
 
 from __future__ import annotations
@@ -208,8 +209,8 @@ def test_pi_meets_the_issue_numbers(pi_paper):
 
 
 def test_final_values_match_the_final_value_theorem(pi_paper):
-    """Design note: Δx1 -> h, Δx2 -> h, ΔF -> 0, with x1r, x2r the equilibrium on the
-    predicted ground (sinkage s = (F_r + m g) / K_g included)."""
+    """Final-value theorem on the PI loop: Δx1 -> h, Δx2 -> h, ΔF -> 0, with x1r, x2r the
+    equilibrium on the predicted ground (sinkage s = (F_r + m g) / K_g included)."""
     s = (SCENARIO.force_ref_max + FOOT.weight) / DEFAULT_GROUND.stiffness
     h = np.array(PAPER_H)
     x1r = -h - s

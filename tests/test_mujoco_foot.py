@@ -126,12 +126,10 @@ def test_rig_validation():
         FootModelParams(sole_mass=0.05)
 
 
-def test_only_the_foot_module_imports_mujoco():
-    """Architecture: pcfs is numpy/scipy only, except the module that builds the MuJoCo foot."""
+def test_only_the_drop_rig_imports_mujoco():
+    """Architecture: pcfs is numpy/scipy only, except the module that compiles the drop rig."""
     pattern = re.compile(r"^\s*(import|from)\s+(mujoco|placo)\b", re.MULTILINE)
-    offenders = [
-        p.relative_to(PCFS).as_posix()
-        for p in PCFS.rglob("*.py")
-        if pattern.search(p.read_text()) and p.name != "mujoco_foot.py"
-    ]
-    assert offenders == []
+    importers = sorted(
+        p.relative_to(PCFS).as_posix() for p in PCFS.rglob("*.py") if pattern.search(p.read_text())
+    )
+    assert importers == ["mujoco_foot/rig.py"]

@@ -1,4 +1,9 @@
-"""Tests of pcfs.stability against the design note and independent computations."""
+"""Tests of pcfs.stability against hand-typed coefficients and independent computations.
+
+The reference polynomials are those of the continuous landing loop of the PCFS
+landing-control paper (International Journal of Advanced Robotic Systems,
+doi:10.5772/7238), typed by hand as listed in the docstring of :mod:`pcfs.stability`.
+"""
 
 from __future__ import annotations
 
@@ -46,14 +51,14 @@ log_ki = st.floats(-5.0, -1.0).map(lambda x: 10.0**x)
 S, M, KF, KG, CG, KP, KI, KD = sp.symbols("s m K_f K_g C_g K_P K_I K_D", positive=True)
 
 
-def _note_pi():
-    """The design note's a0..a3, typed from the note."""
+def _typed_pi():
+    """The PI loop's a0..a3, typed by hand (pcfs.stability docstring)."""
     p = 1 + KP * KF
     return [M * p, CG * p + M * KI * KF, KG * p + KF + CG * KI * KF, KG * KI * KF]
 
 
-def _note_pid():
-    """The design note's b0..b4, typed from the note."""
+def _typed_pid():
+    """The PID loop's b0..b4, typed by hand (pcfs.stability docstring)."""
     p = 1 + KP * KF
     return [
         KD * KF * M,
@@ -68,7 +73,7 @@ def _symbols_of(expr):
     return {str(x): x for x in expr.free_symbols}
 
 
-def _as_note_symbols(expr):
+def _as_test_symbols(expr):
     names = _symbols_of(expr)
     return expr.subs(
         {
@@ -88,10 +93,10 @@ def _as_note_symbols(expr):
     )
 
 
-@pytest.mark.parametrize("name, note", [("pi", _note_pi), ("pid", _note_pid)])
-def test_derived_polynomials_match_the_design_note(name, note):
-    derived = sp.Poly(_as_note_symbols(symbolic_polynomials()[name]), S)
-    coefficients = note()
+@pytest.mark.parametrize("name, typed", [("pi", _typed_pi), ("pid", _typed_pid)])
+def test_derived_polynomials_match_the_typed_ones(name, typed):
+    derived = sp.Poly(_as_test_symbols(symbolic_polynomials()[name]), S)
+    coefficients = typed()
     expected = sp.Poly(
         sum(c * S ** (len(coefficients) - 1 - i) for i, c in enumerate(coefficients)), S
     )
@@ -100,24 +105,24 @@ def test_derived_polynomials_match_the_design_note(name, note):
     assert sp.expand(derived.as_expr() - ratio * expected.as_expr()) == 0
 
 
-def test_hurwitz_minor_matches_the_design_note():
-    a0, a1, a2, a3 = _note_pi()
+def test_hurwitz_minor_matches_the_typed_one():
+    a0, a1, a2, a3 = _typed_pi()
     p = 1 + KP * KF
-    note = (
+    expected = (
         CG * KG * p**2 + CG * KF * p + CG**2 * KI * KF * p + M * KI * KF**2 + M * CG * KI**2 * KF**2
     )
-    assert sp.expand(a1 * a2 - a0 * a3 - note) == 0
+    assert sp.expand(a1 * a2 - a0 * a3 - expected) == 0
 
 
-def test_transfer_function_matches_the_design_note():
-    transfer = _as_note_symbols(symbolic_polynomials()["pi_transfer"])
-    a = _note_pi()
-    note = KG * ((1 + KP * KF) * S + KI * KF) / (a[0] * S**3 + a[1] * S**2 + a[2] * S + a[3])
-    assert sp.simplify(transfer - note) == 0
+def test_transfer_function_matches_the_typed_one():
+    transfer = _as_test_symbols(symbolic_polynomials()["pi_transfer"])
+    a = _typed_pi()
+    expected = KG * ((1 + KP * KF) * S + KI * KF) / (a[0] * S**3 + a[1] * S**2 + a[2] * S + a[3])
+    assert sp.simplify(transfer - expected) == 0
 
 
 def test_final_values_for_a_constant_h():
-    """Design note: Δx1 -> h, Δx2 -> h, ΔF -> 0 (final-value theorem)."""
+    """By the final-value theorem on the PI loop: Δx1 -> h, Δx2 -> h, ΔF -> 0."""
     assert symbolic_final_values() == {"dx1": 1, "dx2": 1, "dF": 0}
 
 
@@ -133,11 +138,11 @@ def test_numeric_polynomials_equal_the_symbolic_ones(kg, cg):
         KD: GAINS.kd,
     }
     np.testing.assert_allclose(
-        pi_polynomial(FOOT, GAINS, kg, cg), [float(c.subs(values)) for c in _note_pi()], rtol=1e-12
+        pi_polynomial(FOOT, GAINS, kg, cg), [float(c.subs(values)) for c in _typed_pi()], rtol=1e-12
     )
     np.testing.assert_allclose(
         pid_polynomial(FOOT, GAINS, kg, cg),
-        [float(c.subs(values)) for c in _note_pid()],
+        [float(c.subs(values)) for c in _typed_pid()],
         rtol=1e-12,
     )
 
@@ -176,7 +181,7 @@ def test_pid_counterexample_exists_and_is_unstable():
     roots = np.roots(pid_polynomial(FOOT, GAINS, ce.stiffness, ce.damping))
     assert roots.real.max() == pytest.approx(ce.max_real_pole, rel=1e-6)
     assert not hurwitz_stable(pid_polynomial(FOOT, GAINS, ce.stiffness, ce.damping))
-    # Design note: with C_g -> 0, b1 b2 - b0 b3 -> m K_f (m K_I (1 + K_P K_f) - K_D K_f) < 0 here,
+    # By hand: with C_g -> 0, b1 b2 - b0 b3 -> m K_f (m K_I (1 + K_P K_f) - K_D K_f) < 0 here,
     # so the search must reach the low-damping edge.
     assert ce.damping < 1.0
 

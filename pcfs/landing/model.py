@@ -1,6 +1,7 @@
 """The 1-DOF PCFS landing model: foot parameters, ground, spring and ground forces.
 
-Symbols follow ``shared/design/landing-model.md``::
+Symbols follow the landing model of the PCFS landing-control paper (International Journal
+of Advanced Robotic Systems, doi:10.5772/7238)::
 
     F      = K_f (l2 - (x2 - x1))                       spring force, compression > 0  [N]
     m x1'' = G - F - m g                                 sole dynamics                  [N]
@@ -64,10 +65,6 @@ class GroundParams:
         check_positive("ground stiffness K_g [N/m]", self.stiffness)
         check_non_negative("ground damping C_g [N s/m]", self.damping)
         check_finite("ground height [m]", self.height)
-
-    def static_sinkage(self, load: float) -> float:
-        """Static penetration under a vertical ``load`` [N]: ``load / K_g`` [m]."""
-        return load / self.stiffness
 
 
 #: Default ground of the landing scenario: firm, slightly damped ground (rubber on
