@@ -2,7 +2,7 @@
 
 The G1's joints are stiff position servos; the PCFS toes make the feet compliant, so the
 robot rocks on its springs like an inverted pendulum on an elastic base. The controller
-moves the commanded CoM (through :class:`biped.wbc.WholeBodyIK`) against the divergent
+moves the commanded CoM (through :class:`walking.wbc.WholeBodyIK`) against the divergent
 component of motion ``ξ = c + ċ / ω``::
 
     c_cmd = c_ref - K_ξ (ξ - c_ref)                              (horizontal)
@@ -24,13 +24,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from biped.estimation import RobotEstimate, quat_to_matrix
 from biped.g1 import JOINT_NAMES
-from biped.model import BipedModelParams, stand_posture
-from biped.sensing import Snapshot
-from biped.wbc import WholeBodyIK
+from biped.model import BipedModelParams
+from biped.robot import g1_robot
 from pcfs.errors import check_non_negative, check_positive
+from walking.frames import quat_yaw, yaw_rotation
 from walking.observer import ComObserver, ComObserverGains
+from walking.state import RobotEstimate, Snapshot
 
 __all__ = ["BalanceGains", "StandingBalance"]
 
@@ -54,10 +54,8 @@ class BalanceGains:
 
 
 def _yaw_matrix(quat: NDArray) -> NDArray:
-    r = quat_to_matrix(quat)
-    yaw = math.atan2(r[1, 0], r[0, 0])
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    """The rotation by a quaternion's (``wxyz``, normalised here) heading."""
+    return yaw_rotation(quat_yaw(quat / np.linalg.norm(quat)))
 
 
 class StandingBalance:
@@ -78,8 +76,9 @@ class StandingBalance:
         self.params = params
         self.gains = gains
         self.dt = dt
-        self.posture = stand_posture(params)
-        self.ik = WholeBodyIK(params.foot, dt, self.posture)
+        robot = g1_robot(params)
+        self.posture = dict(robot.stand_posture)
+        self.ik = robot.whole_body_ik(dt)
         self.c_ref = np.zeros(3)
         self.c_cmd = np.zeros(3)
         self.omega = 1.0
@@ -89,7 +88,7 @@ class StandingBalance:
 
     def start(self, snapshot: Snapshot, estimate: RobotEstimate) -> NDArray:
         """Initialise from the current estimate; returns the first joint targets."""
-        self.ik.reset(estimate.p_world_base, estimate.quat_world_base, snapshot.joints())
+        self.ik.reset(estimate.p_world_base, estimate.quat_world_base, snapshot.joints(JOINT_NAMES))
         self.T_left = self.ik.frame("left_foot")
         self.T_right = self.ik.frame("right_foot")
         # Level the feet (the ground is taken flat) and aim the CoM between them.
@@ -126,8 +125,3 @@ class StandingBalance:
         self.c_cmd[:2] += offset
         self._targets = self.ik.solve(self.T_left, self.T_right, self.c_cmd, self.R_trunk)
         return self._targets
-
-    @staticmethod
-    def joint_names() -> tuple[str, ...]:
-        """Order of the returned joint targets."""
-        return JOINT_NAMES

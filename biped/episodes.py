@@ -11,9 +11,15 @@ import numpy as np
 from biped.balance import BalanceGains, StandingBalance
 from biped.estimation import StateEstimator
 from biped.model import BipedModelParams, compile_scene, default_com_observer
+from biped.robot import g1_robot
+from biped.sensing import SensorNoise
 from biped.sim import BipedSim, Push
+from biped.terrain import make_terrain
 from biped.truth import GroundContacts
 from pcfs.errors import check_at_most, check_non_negative, check_positive
+from walking import DcmStabilizer, GaitParams, WalkCommand, WalkingController
+from walking.frames import quat_yaw
+from walking.landing import LandingParams
 
 __all__ = [
     "IMPACT_WINDOW",
@@ -201,11 +207,6 @@ class WalkResult(_Figures):
     landing_log: list[dict[str, object]] = field(default_factory=list, repr=False)
 
 
-def _yaw(quat: np.ndarray) -> float:
-    w, x, y, z = quat
-    return float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
-
-
 def run_walk(
     command=None,
     duration: float = 30.0,
@@ -250,10 +251,6 @@ def run_walk(
         seed: Seed of the sensor noise.
         stop_at_goal: End the episode once the base is past the terrain's goal.
     """
-    from biped.sensing import SensorNoise
-    from walking import DcmStabilizer, GaitParams, WalkCommand, WalkingController
-    from walking.landing import LandingParams
-
     command = WalkCommand() if command is None else command
     gait = GaitParams() if gait is None else gait
     if stabilizer is None:
@@ -273,7 +270,7 @@ def run_walk(
     estimate = estimator.reset(snapshot, sim.truth.base_position(sim.data))
     stand = StandingBalance(params, BalanceGains(), dt)
     targets = stand.start(snapshot, estimate)
-    walker = WalkingController(params, gait, stabilizer, dt, landing)
+    walker = WalkingController(g1_robot(params), gait, stabilizer, dt, landing)
     goal_x = None if terrain is None else terrain.goal_x
     crossed = False
     impacts = _ImpactMonitor()
@@ -298,7 +295,7 @@ def run_walk(
     )
     log = {k: np.full(n_steps, np.nan) for k in keys}
     fell, fall_time, diverged, walking = False, None, False, False
-    yaw, last_yaw = 0.0, _yaw(sim.data.qpos[3:7])
+    yaw, last_yaw = 0.0, quat_yaw(sim.data.qpos[3:7])
     stage = {"physics": 0.0, "estimation": 0.0, "scoring": 0.0}
     wall = time.perf_counter()
     for k in range(n_steps):
@@ -309,7 +306,7 @@ def run_walk(
         t2 = time.perf_counter()
         stage["physics"] += t1 - t0
         stage["estimation"] += t2 - t1
-        now_yaw = _yaw(sim.data.qpos[3:7])
+        now_yaw = quat_yaw(sim.data.qpos[3:7])
         yaw += (now_yaw - last_yaw + np.pi) % (2 * np.pi) - np.pi  # unwrapped turn
         last_yaw = now_yaw
         if not walking and snapshot.time >= stand_time:
@@ -573,9 +570,6 @@ def run_course(
             :data:`biped.terrain.DEFAULT_GAP`; only for a combination).
         **kwargs: Passed on to :func:`run_walk`.
     """
-    from biped.terrain import make_terrain
-    from walking import WalkCommand
-
     options = {} if distance is None else {"distance": distance}
     course = make_terrain(
         terrain, height=height, seed=seed, run=run, count=count, gap=gap, **options

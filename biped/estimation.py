@@ -18,17 +18,15 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from numpy.typing import NDArray
 
-from biped.g1 import FOOT_SIDES, TOES, PcfsFootParams
+from biped.g1 import FOOT_SIDES, JOINT_NAMES, TOES, PcfsFootParams
 from biped.kinematics import load_placo_robot, placo_frame, set_placo_state
-from biped.sensing import Snapshot
 from pcfs.errors import InvalidParameterError, check_non_negative, check_positive
 from pcfs.landing import LowPassFilter
-from pcfs.zmp import CopEstimate, center_of_pressure, combined_zmp, contact_loads
+from pcfs.zmp import center_of_pressure, combined_zmp, contact_loads
+from walking.state import RobotEstimate, Snapshot
 
 __all__ = ["RobotEstimate", "StateEstimator"]
 
@@ -51,37 +49,6 @@ def _weighted_median(values: NDArray, weights: NDArray) -> float:
     order = np.argsort(values)
     cumulative = np.cumsum(weights[order])
     return float(values[order][np.searchsorted(cumulative, 0.5 * cumulative[-1])])
-
-
-def quat_to_matrix(q: NDArray) -> NDArray:
-    """Rotation matrix of a unit quaternion ``wxyz``."""
-    w, x, y, z = q / np.linalg.norm(q)
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-
-
-@dataclass(frozen=True)
-class RobotEstimate:
-    """What the estimator believes (world frame, SI units)."""
-
-    time: float  # [s]
-    p_world_base: NDArray  # (3,) [m]
-    quat_world_base: NDArray  # (4,) wxyz
-    p_world_com: NDArray  # (3,) [m]
-    v_world_com: NDArray  # (3,) [m/s]
-    zmp: NDArray | None  # (3,) ZMP from the springs [m], None when unloaded
-    feet: dict[str, CopEstimate]  # per-foot centre of pressure and load
-    contacts: dict[str, NDArray]  # per-foot (4, 3) contact points, unloaded ground [m]
-    T_world_feet: dict[str, NDArray]  # per-foot pose of the foot frame (unloaded toes)
-
-    def load(self, side: str) -> float:
-        """Vertical load on one foot from its springs [N]."""
-        return self.feet[side].load
 
 
 class StateEstimator:
@@ -166,7 +133,7 @@ class StateEstimator:
 
         Also keeps the feet frames relative to the base (``self._relative_feet``).
         """
-        set_placo_state(self.robot, np.zeros(3), snapshot.orientation, snapshot.joints())
+        set_placo_state(self.robot, np.zeros(3), snapshot.orientation, snapshot.joints(JOINT_NAMES))
         self._relative_feet = {side: placo_frame(self.robot, f"{side}_foot") for side in FOOT_SIDES}
         out = {}
         for i, side in enumerate(FOOT_SIDES):

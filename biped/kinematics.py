@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 
 from biped.errors import FrameNotFoundError
 from biped.g1 import JOINT_NAMES, PcfsFootParams, pcfs_urdf
+from walking.wbc import set_placo_state as walking_set_placo_state
 
 __all__ = ["kinematic_urdf", "load_placo_robot", "placo_frame", "set_placo_state"]
 
@@ -70,16 +71,8 @@ def set_placo_state(
     quat_world_base_wxyz: NDArray[np.float64],
     joints: dict[str, float],
 ) -> None:
-    """Set the floating base and the joint angles, then update the kinematics.
+    """Set the floating base and the G1's joint angles, then update the kinematics.
 
-    The base quaternion is in MuJoCo's order (wxyz).
+    The base quaternion is in MuJoCo's order (wxyz) (:func:`walking.wbc.set_placo_state`).
     """
-    w, x, y, z = quat_world_base_wxyz
-    q = np.asarray(robot.state.q).copy()
-    q[:3] = p_world_base
-    q[3:7] = [x, y, z, w]  # Pinocchio: xyzw
-    robot.state.q = q
-    for name in JOINT_NAMES:
-        if name in joints:
-            robot.set_joint(name, float(joints[name]))
-    robot.update_kinematics()
+    walking_set_placo_state(robot, p_world_base, quat_world_base_wxyz, joints, JOINT_NAMES)

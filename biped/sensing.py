@@ -15,11 +15,11 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-from numpy.typing import NDArray
 
 from biped.errors import BipedError
 from biped.g1 import FOOT_SIDES, JOINT_NAMES, TOES
 from pcfs.errors import check_seed
+from walking.state import Snapshot
 
 __all__ = ["SensorNoise", "SensorReader", "Snapshot"]
 
@@ -48,26 +48,11 @@ class SensorNoise:
                 raise BipedError(f"sensor noise {name} must be finite and >= 0, got {value!r}")
 
 
-@dataclass(frozen=True)
-class Snapshot:
-    """One reading of every sensor of the robot (SI units)."""
-
-    time: float  # [s]
-    joint_positions: NDArray[np.float64]  # (29,) in JOINT_NAMES order [rad]
-    joint_velocities: NDArray[np.float64]  # (29,) [rad/s]
-    gyro: NDArray[np.float64]  # (3,) IMU angular velocity, IMU frame [rad/s]
-    accelerometer: NDArray[np.float64]  # (3,) IMU specific force, IMU frame [m/s^2]
-    orientation: NDArray[np.float64]  # (4,) IMU orientation in the world, wxyz [-]
-    toe_displacements: NDArray[np.float64]  # (2, 4) compression, [left, right] x TOES [m]
-    toe_rates: NDArray[np.float64]  # (2, 4) compression rate [m/s]
-
-    def joints(self) -> dict[str, float]:
-        """Joint positions by name [rad]."""
-        return dict(zip(JOINT_NAMES, self.joint_positions.tolist(), strict=True))
-
-
 class SensorReader:
-    """Builds :class:`Snapshot` objects from a model's sensor data only.
+    """Builds :class:`walking.state.Snapshot` objects from a model's sensor data only.
+
+    Its joint readings are in ``biped.g1.JOINT_NAMES`` order, its toes' in
+    ``FOOT_SIDES`` × ``TOES`` order.
 
     Args:
         model: The compiled model.

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import inspect
+from typing import NamedTuple
 
 import numpy as np
 import pytest
@@ -49,9 +50,21 @@ def test_controller_sees_only_the_snapshot():
     }
 
 
+class Standing(NamedTuple):
+    """The figures of one 10 s stand, read (never changed) by the tests below."""
+
+    fell: bool
+    diverged: bool
+    max_tilt_deg: float
+    zmp_error_rms_m: float
+    base_position_error_max_m: float
+
+
 @pytest.fixture(scope="module")
-def standing():
-    return run_stand(duration=10.0)
+def standing() -> Standing:
+    """One 10 s stand, shared as an immutable record of its figures."""
+    result = run_stand(duration=10.0)
+    return Standing(*(getattr(result, name) for name in Standing._fields))
 
 
 def test_stands_ten_seconds(standing):

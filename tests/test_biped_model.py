@@ -27,8 +27,9 @@ def model():
     return compile_scene()
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def placo_robot():
+    """Each test's own placo robot (tests set its state)."""
     return load_placo_robot()
 
 

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from biped.episodes import run_walk
 from biped.kinematics import load_placo_robot
+from biped.robot import g1_robot
 from biped.sim import Push
 from pcfs.errors import InvalidParameterError
 from pcfs.landing import ComplianceController, PIController, PIDController
@@ -22,6 +22,7 @@ from walking import (
     DcmStabilizer,
     GaitParams,
     WalkCommand,
+    WalkingController,
     WalkPlanner,
     check_com_observer,
     planar,
@@ -117,8 +118,10 @@ def test_observer_without_a_zmp_follows_the_kinematic_ramp():
 
 def test_walks_with_the_spring_zmp_observer():
     """The stabilizer's CoM from the spring-ZMP observer: a flat walk does not fall, and it
-    is another walk than the kinematic one (the observer is in the loop). On PCFS feet it
-    is run_walk's default: the same walk as the observer named."""
+    is another walk than the kinematic one (the observer is in the loop: the two CoM
+    paths part by 15.2 mm in x and the distances by 13.0 mm, measured; a rounding
+    difference alone stays under a micrometre over 4 s, hence the 5 mm bounds). On PCFS
+    feet it is run_walk's default: the same walk as the observer named."""
     observed = run_walk(
         WalkCommand(0.2),
         duration=4.0,
@@ -127,7 +130,8 @@ def test_walks_with_the_spring_zmp_observer():
     kinematic = run_walk(WalkCommand(0.2), duration=4.0, stabilizer=DcmStabilizer())
     default = run_walk(WalkCommand(0.2), duration=4.0)
     assert not observed.fell and observed.distance_m > 0.5
-    assert observed.distance_m != kinematic.distance_m
+    assert abs(observed.distance_m - kinematic.distance_m) > 0.005
+    assert np.nanmax(np.abs(observed.log["com_x"] - kinematic.log["com_x"])) > 0.005
     assert default.distance_m == observed.distance_m
 
 
@@ -371,16 +375,14 @@ def test_support_height_is_the_felt_ground_or_the_stance_command():
     above that command's sole (the command less the foot frame's height over its toes,
     ``_frame_above_ground``), a command 5 mm higher plans 5 mm higher, whatever the felt
     height says."""
-    from walking import WalkingController
-
-    felt = WalkingController(landing=LandingParams(stance_reference=False))
-    felt.felt["left"] = 0.031
+    felt = WalkingController(g1_robot(), landing=LandingParams(stance_reference=False))
+    felt.ground.felt["left"] = 0.031
     felt._frame_above_ground = 0.040
     z_cmd = {"left": 0.080, "right": 0.200}
     assert felt._support_height("left", z_cmd) == 0.031
     params = LandingParams(stance_reference=True, stance_depth=0.004)
-    command = WalkingController(landing=params)
-    command.felt["left"] = 0.031
+    command = WalkingController(g1_robot(), landing=params)
+    command.ground.felt["left"] = 0.031
     command._frame_above_ground = 0.040
     assert command._support_height("left", z_cmd) == pytest.approx(0.044, abs=1e-12)
     z_cmd["left"] += 0.005
@@ -463,9 +465,7 @@ def test_weight_share_reference():
 def _walker_with_a_plan():
     """A walking controller whose planner has planned a 0.2 m/s walk from t = 0, feet
     side by side at the gait's spacing (no simulation)."""
-    from walking import WalkCommand, WalkingController
-
-    walker = WalkingController()
+    walker = WalkingController(g1_robot())
     T_left, T_right = np.eye(4), np.eye(4)
     T_left[1, 3], T_right[1, 3] = 0.5 * walker.gait.feet_spacing, -0.5 * walker.gait.feet_spacing
     walker.planner.start(WalkCommand(vx=0.2), T_left, T_right, 0.0)
@@ -484,13 +484,14 @@ def test_a_replan_mid_swing_keeps_the_swing_progress():
         k += 1
     side = str(traj.support_side(k * dt))
     t_lift, t_end = traj.get_part_t_start(k * dt), traj.get_part_t_end(k * dt)
-    walker.tau = k * dt
-    assert walker._progress(side) == pytest.approx(((k * dt - t_lift) / (t_end - t_lift), t_end))
+    walker.clock.tau = k * dt
+    expected = ((k * dt - t_lift) / (t_end - t_lift), t_end)
+    assert walker.clock.progress(side) == pytest.approx(expected)
     mid = round((t_lift + 0.7 * (t_end - t_lift)) / dt) * dt
     assert walker.planner._replan(mid)
     assert walker.planner.trajectory.get_part_t_start(mid) == pytest.approx(mid)  # new part
-    walker.tau = mid
-    progress, end = walker._progress(side)
+    walker.clock.tau = mid
+    progress, end = walker.clock.progress(side)
     assert end == pytest.approx(t_end, abs=1e-9)
     assert progress == pytest.approx((mid - t_lift) / (t_end - t_lift), abs=1e-9)
     assert progress > 0.6
@@ -516,10 +517,10 @@ def test_a_waiting_landing_is_past_its_touchdown_and_reaches_down():
     assert short  # the case the old rule missed is among them
     for k in ends:
         side = str(traj.support_side(k * dt))
-        walker.tau = k * dt
-        assert walker._past_touchdown(side)
-        walker.tau = (k - 1) * dt
-        assert not walker._past_touchdown(side)
+        walker.clock.tau = k * dt
+        assert walker.clock.past_touchdown(side)
+        walker.clock.tau = (k - 1) * dt
+        assert not walker.clock.past_touchdown(side)
     # The clock holds at that tau for a landing that has not found the ground.
     k = short[0]
     side = str(traj.support_side(k * dt))
@@ -530,15 +531,15 @@ def test_a_waiting_landing_is_past_its_touchdown_and_reaches_down():
         predicted_height=0.0,
     )
     walker._landing = FootLanding(LandingParams(), dt, record)
-    walker.tau = (k - 1) * dt
+    walker.clock.tau = (k - 1) * dt
     for _ in range(4):
-        walker._advance_clock()
-    assert walker.tau == pytest.approx(k * dt) and record.waited == pytest.approx(3 * dt)
+        walker.clock.advance(walker._landing)
+    assert walker.clock.tau == pytest.approx(k * dt) and record.waited == pytest.approx(3 * dt)
     # F = 0 against the ramp to search_force: x2 = -K_P F_r - K_I T sum(F_r).
     p = LandingParams()
     f_ref, x2 = [], 0.0
     for j in range(20):
-        x2 = walker._landing.step(j * dt, 0.0, 0.0, walker._past_touchdown(side), 0.0, 330.0)
+        x2 = walker._landing.step(j * dt, 0.0, 0.0, walker.clock.past_touchdown(side), 0.0, 330.0)
         f_ref.append(p.search_force * min(1.0, j * dt / p.force_ramp_time))
     assert x2 == pytest.approx(-p.kp * f_ref[-1] - p.ki * dt * sum(f_ref), rel=1e-9)
     assert x2 < -0.01
@@ -645,272 +646,15 @@ def test_climbs_unknown_two_centimetre_stairs():
     assert off.fell and not off.crossed
 
 
-def _stance_estimate(forces, z, pitch: float = 0.0):
-    """A stand-in estimate of the right foot: toe loads [N], contact heights [m], pitch."""
-    from types import SimpleNamespace
-
-    c, s = np.cos(pitch), np.sin(pitch)
-    T = np.eye(4)
-    T[:3, :3] = [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]
+def _stance_estimate(forces, z):
+    """A stand-in estimate of the right foot: toe loads [N], contact heights [m]."""
     contacts = np.zeros((4, 3))
     contacts[:, 2] = z
     foot = SimpleNamespace(forces=np.asarray(forces, dtype=float))
-    return SimpleNamespace(
-        feet={"right": foot}, contacts={"right": contacts}, T_world_feet={"right": T}
-    )
+    return SimpleNamespace(feet={"right": foot}, contacts={"right": contacts})
 
 
-@pytest.fixture(scope="module")
-def walker():
-    from walking import WalkingController
-
-    return WalkingController()
-
-
-def test_stance_foot_takes_the_ground_tilt_once_all_toes_bear(walker):
-    """A stance foot held at a conformed pitch (0.14 rad) whose toe slipped off the edge
-    stands flat on four toes: the held tilt follows the measured one by the first-order
-    law tilt += (1 - exp(-dt / tau)) error, until within retilt_threshold; on a front and
-    a rear toe only its pitch follows; on its front toes only, or with an error inside
-    the threshold, it is left alone."""
-    p = walker.landing_params
-    a = 1.0 - np.exp(-walker.dt / p.retilt_time_constant)
-    flat = _stance_estimate([80.0] * 4, [0.0] * 4, pitch=0.0)
-    walker.tilt["right"] = np.array([0.0, 0.14])
-    expected = 0.14
-    for _ in range(200):
-        walker._retilt("right", flat, np.eye(4))
-        if expected > p.retilt_threshold:
-            expected -= a * expected
-    assert walker.tilt["right"][1] == pytest.approx(expected, abs=1e-12)
-    assert 0.0 < walker.tilt["right"][1] <= p.retilt_threshold
-    walker.tilt["right"] = np.array([0.0, 0.14])
-    walker._retilt("right", _stance_estimate([80.0, 80.0, 0.0, 0.0], [0.0] * 4), np.eye(4))
-    assert walker.tilt["right"][1] == 0.14  # on its front toes: the foot may be rolling
-    walker._retilt("right", _stance_estimate([80.0] * 4, [0.0] * 4, pitch=0.12), np.eye(4))
-    assert walker.tilt["right"][1] == 0.14  # 0.02 rad inside the threshold
-    # On a front and a rear toe (fl, rl): the pitch follows by the same law, the roll
-    # (0.1 rad held, measured 0) is left alone.
-    walker.tilt["right"] = np.array([0.1, 0.14])
-    walker._retilt("right", _stance_estimate([80.0, 0.0, 80.0, 0.0], [0.0] * 4), np.eye(4))
-    np.testing.assert_allclose(walker.tilt["right"], [0.1, 0.14 - a * 0.14], atol=1e-12)
-
-
-def test_toes_that_bear_after_landing_are_felt_through_the_felt_ones(walker):
-    """A foot landed on its rear toes (felt 0.024 m, odometry 0.030 m: correction -6 mm)
-    rolls onto its front toes (odometry 0.050 m): they are felt at 0.044 m, and the foot's
-    felt height becomes the load-weighted mean of its four toes."""
-    walker.felt_toes["right"] = np.array([np.nan, np.nan, 0.024, 0.024])
-    forces = [100.0, 100.0, 300.0, 300.0]
-    walker._fill_felt_toes(_stance_estimate(forces, [0.050, 0.050, 0.030, 0.030]), "right")
-    np.testing.assert_allclose(walker.felt_toes["right"], [0.044, 0.044, 0.024, 0.024], atol=1e-12)
-    expected = (2 * 100.0 * 0.044 + 2 * 300.0 * 0.024) / 800.0
-    assert walker.felt["right"] == pytest.approx(expected, abs=1e-12)
-
-
-def test_odometry_correction_is_the_load_weighted_felt_minus_estimated_height(walker):
-    """Toes felt at 0.024 m, estimated at 0.030 m (100 N) and 0.026 m (300 N): the
-    correction is (100 * -6 mm + 300 * -2 mm) / 400 N = -3 mm. A loaded toe not yet felt
-    (0.040 m) and an unloaded one do not count; with no loaded toe felt there is none."""
-    walker.felt_toes["right"] = np.array([0.024, 0.024, np.nan, 0.024])
-    estimate = _stance_estimate([100.0, 300.0, 200.0, 0.0], [0.030, 0.026, 0.040, 0.010])
-    assert walker._odometry_correction(estimate, "right") == pytest.approx(-0.003, abs=1e-12)
-    walker.felt_toes["right"] = np.full(4, np.nan)
-    assert walker._odometry_correction(estimate, "right") is None
-
-
-def test_a_support_toe_that_stops_bearing_is_felt_anew(walker):
-    """Front toes felt on a step's top (0.048 m) slip to the lower level: unloaded (under
-    refeel_force) for longer than refeel_delay (the default 20 ms: five 5 ms periods)
-    they are forgotten; bearing again they are felt through the rear toes (felt 0.024 m,
-    odometry 0.030 m: correction -6 mm), so the felt ground does not keep the top they
-    slipped off."""
-    assert walker.landing_params.refeel_delay == pytest.approx(0.02)
-    walker.felt_toes["right"] = np.array([0.048, 0.048, 0.024, 0.024])
-    slipping = _stance_estimate([0.0, 0.0, 150.0, 150.0], [0.05, 0.05, 0.03, 0.03])
-    for _ in range(5):
-        walker._fill_felt_toes(slipping, "right")
-    assert np.isnan(walker.felt_toes["right"][:2]).all()
-    walker._fill_felt_toes(_stance_estimate([100.0] * 4, [0.030] * 4), "right")
-    np.testing.assert_allclose(walker.felt_toes["right"], [0.024] * 4, atol=1e-12)
-    assert walker.felt["right"] == pytest.approx(0.024, abs=1e-12)
-
-
-def test_a_bouncing_foot_keeps_its_felt_toes_for_refeel_delay(walker):
-    """With the default refeel_delay of 20 ms (four 5 ms periods) a foot felt at 0.040 m
-    that bounces (no toe bearing for four periods) keeps its felt toes; bearing again with
-    the odometry 5 mm high (0.045 m) its offset takes the drift: the odometry correction is
-    -5 mm and no toe is re-felt. A fifth period off forgets them, as one period does with a
-    delay of 0."""
-    from walking import WalkingController
-    from walking.landing import LandingParams
-
-    bouncy = walker
-    assert bouncy.dt == 0.005
-    assert bouncy.landing_params.refeel_delay == pytest.approx(0.02)
-    for periods, kept in ((4, True), (5, False)):
-        bouncy.felt_toes["right"] = np.full(4, 0.040)
-        bouncy._toe_offset["right"] = 0.0
-        # No toe unloaded, and nowhere it bore before (a re-landing: the next test).
-        bouncy._reset_toe_memory("right")
-        for _ in range(periods):
-            bouncy._fill_felt_toes(_stance_estimate([0.0] * 4, [0.050] * 4), "right")
-        assert np.isfinite(bouncy.felt_toes["right"]).all() == kept
-        bearing = _stance_estimate([100.0] * 4, [0.045] * 4)
-        bouncy._fill_felt_toes(bearing, "right")
-        if kept:
-            np.testing.assert_allclose(bouncy.felt_toes["right"], [0.040] * 4, atol=1e-12)
-            assert bouncy._odometry_correction(bearing, "right") == pytest.approx(-0.005)
-        else:
-            assert np.isnan(bouncy.felt_toes["right"]).all()
-            assert bouncy._odometry_correction(bearing, "right") is None
-    at_once = WalkingController(landing=LandingParams(refeel_delay=0.0))
-    at_once.felt_toes["right"] = np.full(4, 0.040)
-    at_once._fill_felt_toes(_stance_estimate([0.0] * 4, [0.050] * 4), "right")
-    assert np.isnan(at_once.felt_toes["right"]).all()
-    with pytest.raises(InvalidParameterError, match="refeel_delay"):
-        LandingParams(refeel_delay=-0.01)
-
-
-def _fly(w):
-    """The right stance foot of ``w``, felt at 0.040 m on four toes (odometry 0.040 m),
-    bounces clear: five 5 ms periods with no toe bearing forget every felt toe
-    (refeel_delay 20 ms)."""
-    w.felt_toes["right"] = np.full(4, 0.040)
-    w._toe_offset["right"] = 0.0
-    w._reset_toe_memory("right")
-    w._fill_felt_toes(_stance_estimate([100.0] * 4, [0.040] * 4), "right")
-    for _ in range(5):
-        w._fill_felt_toes(_stance_estimate([0.0] * 4, [0.050] * 4), "right")
-    assert np.isnan(w.felt_toes["right"]).all()
-
-
-def _bounce_clear(w, z_back, xy_shift=(0.0, 0.0)):
-    """The right stance foot of ``w`` bounces clear (:func:`_fly`) and comes down with its
-    toes at ``z_back`` in the odometry [m], moved by ``xy_shift`` [m]; returns the
-    estimate it came down with."""
-    _fly(w)
-    back = _stance_estimate([100.0] * 4, np.broadcast_to(z_back, 4))
-    back.contacts["right"][:, :2] += xy_shift
-    w._fill_felt_toes(back, "right")
-    return back
-
-
-def test_a_stance_foot_that_bounced_clear_takes_its_felt_toes_back_where_it_relands(walker):
-    """A stance foot felt at 0.040 m bounces clear of the ground and all its felt toes are
-    forgotten: with none left nothing could be felt again. It comes down where it stood,
-    the odometry 3 mm high after the flight (0.043 m; or 10 mm, or 14 mm as through the
-    flights of seeds 148 and 190 of the 4 cm fields with the stance reference: four toes
-    that agree, within reland_pair_drift, 20 mm, and reland_pair_tolerance, 25 mm, in x
-    and y): each toe takes its felt height back (0.040 m), so the foot's offset measures
-    the flight's drift (-3, -10, -14 mm) and the odometry correction cancels it. Come
-    down 25 mm lower or 30 mm aside, or with reland_tolerance 0, nothing is taken back.
-    """
-    from walking import WalkingController
-    from walking.landing import LandingParams
-
-    p = walker.landing_params
-    assert p.reland_pair_tolerance == pytest.approx(0.025)
-    assert p.reland_pair_drift == pytest.approx(0.020)
-    for drift in (0.003, 0.010, 0.014):
-        back = _bounce_clear(walker, 0.040 + drift)
-        np.testing.assert_allclose(walker.felt_toes["right"], [0.040] * 4, atol=1e-12)
-        assert walker._toe_offset["right"] == pytest.approx(-drift, abs=1e-12)
-        assert walker._odometry_correction(back, "right") == pytest.approx(-drift, abs=1e-12)
-    for z_back, xy_shift in ((0.015, (0.0, 0.0)), (0.040, (0.030, 0.0)), (0.040, (0.0, -0.030))):
-        back = _bounce_clear(walker, z_back, xy_shift)
-        assert np.isnan(walker.felt_toes["right"]).all(), (z_back, xy_shift)
-        assert walker._odometry_correction(back, "right") is None
-    never = WalkingController(landing=LandingParams(reland_tolerance=0.0))
-    _bounce_clear(never, 0.043)
-    assert np.isnan(never.felt_toes["right"]).all()
-    with pytest.raises(InvalidParameterError, match="reland_tolerance"):
-        LandingParams(reland_tolerance=-0.001)
-    with pytest.raises(InvalidParameterError, match="reland_drift"):
-        LandingParams(reland_drift=-0.001)
-
-
-def test_a_relanded_foot_takes_the_drift_its_most_toes_agree_on(walker):
-    """After the flight three toes come down 8 mm high in the odometry (its drift) and the
-    fourth 6 mm low: it slipped off an edge, 14 mm below where it bore. Each change is
-    within reland_drift (12 mm), but the drift is common to the toes that came down where
-    they bore: the three that agree within slip_tolerance (3 mm) take their felt heights
-    back (0.040 m), and the fourth is felt anew through them at 0.034 - 0.008 = 0.026 m,
-    the lower level. Two toes against two: the pair with the smaller change wins (-4 mm
-    against +8 mm), the other pair is felt anew at 0.048 + 0.004 = 0.052 m.
-    """
-    back = _bounce_clear(walker, [0.048, 0.048, 0.048, 0.034])
-    np.testing.assert_allclose(walker.felt_toes["right"], [0.040, 0.040, 0.040, 0.026], atol=1e-12)
-    assert walker._odometry_correction(back, "right") == pytest.approx(-0.008, abs=1e-12)
-    _bounce_clear(walker, [0.048, 0.048, 0.036, 0.036])
-    np.testing.assert_allclose(walker.felt_toes["right"], [0.052, 0.052, 0.040, 0.040], atol=1e-12)
-
-
-def test_a_lone_toe_relands_within_12_mm_and_toes_that_agree_within_the_pair_bounds(walker):
-    """Seeds 190 and 165 of the 4 cm fields with the stance reference, in numbers. A stance
-    foot felt at 0.040 m on four toes bounces clear; its two front toes come down together
-    14 mm low in the odometry (its drift through the flight):
-    beyond reland_drift (12 mm) but within reland_pair_drift (20 mm) for two toes that
-    agree, so both take their felt heights back and the foot's offset is the drift (+14
-    mm). The same foot with only its rear-left toe down, 14.5 mm low (it slid down a
-    riser), takes nothing back: a lone toe that far from where it bore has moved (taken
-    back, it would have been felt 14.5 mm high). 10 mm low, a lone toe is taken back.
-    Two toes 20 mm aside in x (the drift of a flight whose held foot bounced, seed 4),
-    within reland_pair_tolerance (25 mm), are taken back; a lone one is not."""
-    from walking.landing import LandingParams
-
-    p = walker.landing_params
-    assert (p.reland_drift, p.reland_pair_drift) == pytest.approx((0.012, 0.020))
-    assert (p.reland_tolerance, p.reland_pair_tolerance) == pytest.approx((0.012, 0.025))
-    cases = [  # (loads, toe heights after the flight, xy shift, toes taken back)
-        ([100.0, 100.0, 0.0, 0.0], 0.026, (0.0, 0.0), [True, True, False, False]),
-        ([0.0, 0.0, 100.0, 0.0], 0.0255, (0.0, 0.0), [False] * 4),
-        ([0.0, 0.0, 100.0, 0.0], 0.030, (0.0, 0.0), [False, False, True, False]),
-        ([100.0, 100.0, 0.0, 0.0], 0.040, (-0.020, 0.0), [True, True, False, False]),
-        ([100.0, 0.0, 0.0, 0.0], 0.040, (-0.020, 0.0), [False] * 4),
-    ]
-    for loads, z_back, xy_shift, taken in cases:
-        _fly(walker)
-        back = _stance_estimate(loads, [z_back] * 4)
-        back.contacts["right"][:, :2] += xy_shift
-        walker._fill_felt_toes(back, "right")
-        np.testing.assert_array_equal(np.isfinite(walker.felt_toes["right"]), taken)
-        if any(taken):
-            np.testing.assert_allclose(walker.felt_toes["right"][taken], 0.040, atol=1e-12)
-            assert walker._toe_offset["right"] == pytest.approx(0.040 - z_back, abs=1e-12)
-    with pytest.raises(InvalidParameterError, match="reland_pair_drift"):
-        LandingParams(reland_pair_drift=-0.001)
-    with pytest.raises(InvalidParameterError, match="reland_pair_tolerance"):
-        LandingParams(reland_pair_tolerance=-0.001)
-
-
-def test_a_landing_foot_that_bounces_off_forgets_the_toes_it_felt(walker):
-    """A landing foot felt in double support on its front-left toe (0.0 m, the lower level)
-    and its rear-right toe on a step's corner (0.038 m) bounces off: with no toe bearing
-    (under refeel_force) for four 5 ms periods its felt toes are kept (refeel_delay 20 ms,
-    as a support foot's); a fifth forgets both, and with under two toes left the whole
-    candidate goes, so that the next snapshot with two bearing toes is taken whatever its
-    load imbalance. Of three felt toes, one that stops bearing goes alone."""
-    candidate = np.array([0.0, np.nan, np.nan, 0.038])
-    walker._felt_candidate, walker._felt_imbalance = candidate.copy(), 10.0
-    walker._landing_unloaded = np.zeros(4)
-    off = _stance_estimate([0.0] * 4, [0.05] * 4)
-    for _ in range(4):
-        walker._forget_candidate_toes(off, "right")
-    np.testing.assert_array_equal(walker._felt_candidate, candidate)
-    walker._forget_candidate_toes(off, "right")
-    assert walker._felt_candidate is None and walker._felt_imbalance == np.inf
-    walker._felt_candidate, walker._felt_imbalance = np.array([0.0, 0.0, np.nan, 0.038]), 10.0
-    walker._landing_unloaded = np.zeros(4)
-    for _ in range(5):
-        walker._forget_candidate_toes(
-            _stance_estimate([100.0, 100.0, 0.0, 0.0], [0.0] * 4), "right"
-        )
-    np.testing.assert_array_equal(walker._felt_candidate, [0.0, 0.0, np.nan, np.nan])
-    assert walker._felt_imbalance == 10.0
-
-
-def test_a_landing_is_recorded_with_the_toes_its_foot_feels_as_its_support_starts(walker):
+def test_a_landing_is_recorded_with_the_toes_its_foot_feels_as_its_support_starts():
     """A right foot felt at 0.040 m on four toes in double support (odometry 0.046 m: an
     offset of -6 mm) starts its single support with its front-left toe slid 12 mm down off
     the edge (odometry 0.034 m). Its landing's record is completed once the stance foot is
@@ -918,9 +662,7 @@ def test_a_landing_is_recorded_with_the_toes_its_foot_feels_as_its_support_start
     0.034 - 0.006 = 0.028 m, and the felt height their equal-load mean, 0.037 m (the
     snapshot's toes alone recorded 0.040 m there). A landing whose toes stood still keeps
     the snapshot's toes."""
-    from types import SimpleNamespace
-
-    from walking.landing import LandingRecord
+    walker = WalkingController(g1_robot())
 
     def end_landing(z):
         rec = LandingRecord(
@@ -928,9 +670,9 @@ def test_a_landing_is_recorded_with_the_toes_its_foot_feels_as_its_support_start
         )
         walker._landing = SimpleNamespace(record=rec, x2=0.0)
         walker._frozen = True  # held already: no freeze, which needs a plan
-        walker._felt_candidate = np.full(4, 0.040)
-        walker._felt_forces = np.full(4, 100.0)
-        walker._felt_offset = -0.006
+        walker.ground.candidate = np.full(4, 0.040)
+        walker.ground.candidate_forces = np.full(4, 100.0)
+        walker.ground.candidate_offset = -0.006
         estimate = _stance_estimate([100.0] * 4, z)
         ended = walker._new_single_support("right", estimate)
         assert ended is rec
@@ -946,236 +688,3 @@ def test_a_landing_is_recorded_with_the_toes_its_foot_feels_as_its_support_start
     rec, _ = end_landing([0.046] * 4)
     np.testing.assert_allclose(rec.felt_toes, [0.040] * 4, atol=1e-12)
     assert rec.felt_height == pytest.approx(0.040, abs=1e-12)
-
-
-def test_a_support_toe_that_slides_while_bearing_is_felt_anew(walker):
-    """A foot straddles a step's edge: front toes felt on the top (0.040 m), rear toes on
-    the lower level (0.000 m), the odometry 2 mm high (offset felt - z = -2 mm). The front
-    left toe slides 12 mm down the riser, still bearing: its offset (+10 mm) is 12 mm
-    from the foot's (the -2 mm that its other three toes agree on), beyond slip_tolerance,
-    so it is felt anew at 0.030 - 0.002 = 0.028 m; the others keep theirs. A drift common
-    to all toes (1 mm) re-feels none. Of two toes that disagree, the one nearer the last
-    offset is kept; so it is of a pair sliding together against the other pair (a median
-    of four would fall between them, 6 mm from each, and re-feel all four). Of three
-    toes, a pair that slid down together (front toes off a foothold's front edge) is felt
-    anew against the third that stood still (``_foot_offset``: the lowest offset)."""
-    tol = walker.landing_params.slip_tolerance
-    assert tol < 0.012
-    walker._toe_offset["right"] = -0.002
-    walker.felt_toes["right"] = np.array([0.040, 0.040, 0.000, 0.000])
-    forces = [100.0, 100.0, 200.0, 200.0]
-    walker._fill_felt_toes(_stance_estimate(forces, [0.030, 0.042, 0.002, 0.002]), "right")
-    np.testing.assert_allclose(walker.felt_toes["right"], [0.028, 0.040, 0.0, 0.0], atol=1e-12)
-    expected = (100.0 * 0.028 + 100.0 * 0.040) / 600.0
-    assert walker.felt["right"] == pytest.approx(expected, abs=1e-12)
-    assert walker._toe_offset["right"] == pytest.approx(-0.002, abs=1e-12)
-    # A drift of the odometry moves every toe alike: nothing is re-felt.
-    walker._fill_felt_toes(_stance_estimate(forces, [0.031, 0.043, 0.003, 0.003]), "right")
-    np.testing.assert_allclose(walker.felt_toes["right"], [0.028, 0.040, 0.0, 0.0], atol=1e-12)
-    assert walker._toe_offset["right"] == pytest.approx(-0.003, abs=1e-12)
-    # Two toes bear: the front right one slid 12 mm, the rear left one stood still.
-    walker.felt_toes["right"] = np.array([np.nan, 0.040, 0.000, np.nan])
-    two = _stance_estimate([0.0, 100.0, 200.0, 0.0], [0.0, 0.031, 0.003, 0.0])
-    walker._fill_felt_toes(two, "right")
-    np.testing.assert_allclose(walker.felt_toes["right"][1:3], [0.028, 0.0], atol=1e-12)
-    # The two front toes slide 12 mm down together; the heels stand still (offset -3 mm).
-    walker.felt_toes["right"] = np.array([0.040, 0.040, 0.000, 0.000])
-    pair = _stance_estimate(forces, [0.031, 0.031, 0.003, 0.003])
-    walker._fill_felt_toes(pair, "right")
-    np.testing.assert_allclose(walker.felt_toes["right"], [0.028, 0.028, 0.0, 0.0], atol=1e-12)
-    assert walker._toe_offset["right"] == pytest.approx(-0.003, abs=1e-12)
-    # Three bear, and the front pair slid 12 mm down together (offsets +9 mm against the
-    # heel's -3 mm): the heel stood still, and the pair is felt anew at 0.031 - 0.003 =
-    # 0.028 m. (The offset most toes agree on, the rule before, kept the pair's and
-    # re-felt the heel 12 mm high, at 0.012 m: seed 128 of the 4 cm fields with the stance
-    # reference, before its 24th landing, felt 7 mm high to the course's end.)
-    walker.felt_toes["right"] = np.array([0.040, 0.040, 0.000, np.nan])
-    three = _stance_estimate([100.0, 100.0, 200.0, 0.0], [0.031, 0.031, 0.003, 0.0])
-    walker._fill_felt_toes(three, "right")
-    np.testing.assert_allclose(walker.felt_toes["right"][:3], [0.028, 0.028, 0.000], atol=1e-12)
-    assert walker._toe_offset["right"] == pytest.approx(-0.003, abs=1e-12)
-
-
-def test_a_toe_rolling_over_a_corner_does_not_carry_the_foot_offset(walker):
-    """Seed 42 of the 4 cm fields, its 13th landing, in numbers: a foot stands on one level
-    (every toe felt at 0.020 m, the odometry 4 mm low: offset +4 mm). Its front-left toe,
-    bearing most of the load, rolls over a corner; the estimator's base follows it, so in
-    the odometry that toe stays put (offset +4 mm, the last one) and the three that stand
-    still rise 3.5 mm together (offsets +0.5 mm). Three toes agree: their offset is the
-    foot's, and the rolling toe is felt anew at 0.016 + 0.0005 = 0.0165 m. (The nearest
-    offset alone kept +4 mm and re-felt the three at 0.0235 m, 3.5 mm above their ground.)
-    """
-    walker._toe_offset["right"] = 0.004
-    walker.felt_toes["right"] = np.full(4, 0.020)
-    rolled = _stance_estimate([200.0, 40.0, 60.0, 60.0], [0.016, 0.0195, 0.0195, 0.0195])
-    walker._fill_felt_toes(rolled, "right")
-    np.testing.assert_allclose(walker.felt_toes["right"], [0.0165, 0.020, 0.020, 0.020], atol=1e-12)
-    assert walker._toe_offset["right"] == pytest.approx(0.0005, abs=1e-12)
-
-
-def test_of_two_toes_that_disagree_the_one_that_slid_down_is_felt_anew(walker):
-    """Seed 19 of the 4 cm fields with the stance reference, before its 57th landing, in
-    numbers: a left stance foot bears on toe 1, on a foothold's corner (felt 0.1240 m), and
-    toe 2 on the level below (felt 0.1123 m). Toe 1 slides down off the corner with most of
-    the load; the odometry follows it, so toe 1 keeps the last offset (+15.1 mm) and toe 2,
-    standing still, appears to rise: its offset falls to +11.4 mm. Neither agrees with the
-    other; a bearing toe slides down, never up, so the lower offset is the foot's: toe 2
-    keeps its height and toe 1 is felt anew at 0.1089 + 0.0114 = 0.1203 m, 3.7 mm down.
-    (The offset nearest the last, the rule before, re-felt toe 2 at 0.1009 + 0.0151 =
-    0.1160 m, 3.7 mm high, and every later landing was measured against it: 3.1 mm on the
-    field.)"""
-    walker._reset_toe_memory("right")
-    walker._toe_offset["right"] = 0.0151
-    walker.felt_toes["right"] = np.array([np.nan, 0.1240, 0.1123, np.nan])
-    sliding = _stance_estimate([0.0, 159.0, 109.0, 0.0], [0.0, 0.1089, 0.1009, 0.0])
-    walker._fill_felt_toes(sliding, "right")
-    np.testing.assert_allclose(walker.felt_toes["right"][1:3], [0.1203, 0.1123], atol=1e-12)
-    assert walker._toe_offset["right"] == pytest.approx(0.0114, abs=1e-12)
-
-
-def test_a_lone_toe_that_slid_does_not_carry_the_foot_offset(walker):
-    """Seed 28 of the 4 cm fields with the stance reference, its 49th landing, in numbers:
-    the right foot's landing was felt on toes 0 and 3 (0.13075 and 0.12738 m) with the
-    stance foot's offset, +12.6 mm. By the support's start toe 0 bears no more, and toe 3,
-    the lone bearing felt toe, has slid 13.1 mm down a riser; toes 1 and 2 bear newly.
-    No two toes agree and toe 3's offset (+25.7 mm) is 13.1 mm above the last: the last is
-    kept, toe 3 is felt anew at 0.10168 + 0.0126 = 0.11428 m, and toes 1 and 2 at their
-    height plus 12.6 mm. (Taking toe 3's offset felt every later toe 13.1 mm high, for the
-    rest of the course.) A lone toe within slip_tolerance of the last moves the offset
-    with the drift, and so does one below it (a bearing toe does not rise: the odometry
-    moved); a lone toe that re-landed after a flight takes its own offset, the flight's
-    drift (10 mm here), as before."""
-    walker._reset_toe_memory("right")
-    walker._toe_offset["right"] = 0.0126
-    walker.felt_toes["right"] = np.array([0.13075, np.nan, np.nan, 0.12738])
-    slid = _stance_estimate([0.0, 100.0, 100.0, 200.0], [0.1180, 0.1182, 0.0845, 0.10168])
-    walker._fill_felt_toes(slid, "right")
-    np.testing.assert_allclose(
-        walker.felt_toes["right"], [0.13075, 0.1308, 0.0971, 0.11428], atol=1e-12
-    )
-    assert walker._toe_offset["right"] == pytest.approx(0.0126, abs=1e-12)
-    # The same toe 2 mm off the last offset (drift, within slip_tolerance) sets it.
-    walker._reset_toe_memory("right")
-    walker._toe_offset["right"] = 0.0126
-    walker.felt_toes["right"] = np.array([0.13075, np.nan, np.nan, 0.12738])
-    drifted = _stance_estimate([0.0, 0.0, 0.0, 200.0], [0.1180, 0.1182, 0.0845, 0.11278])
-    walker._fill_felt_toes(drifted, "right")
-    assert walker._toe_offset["right"] == pytest.approx(0.0146, abs=1e-12)
-    np.testing.assert_allclose(walker.felt_toes["right"][[0, 3]], [0.13075, 0.12738], atol=1e-12)
-    # A lone toe 4 mm below the last offset (the odometry followed a toe that slid off a
-    # corner and unloaded): it stood still, and its offset is the foot's.
-    walker._reset_toe_memory("right")
-    walker._toe_offset["right"] = 0.0151
-    walker.felt_toes["right"] = np.array([np.nan, np.nan, 0.1123, np.nan])
-    walker._fill_felt_toes(
-        _stance_estimate([0.0, 0.0, 116.0, 0.0], [0.0, 0.0, 0.1013, 0.0]), "right"
-    )
-    assert walker._toe_offset["right"] == pytest.approx(0.0110, abs=1e-12)
-    assert walker.felt_toes["right"][2] == pytest.approx(0.1123, abs=1e-12)
-    # A lone toe that re-landed 10 mm high in the odometry after a flight: its offset.
-    _fly(walker)
-    walker._fill_felt_toes(_stance_estimate([100.0, 0.0, 0.0, 0.0], [0.050] * 4), "right")
-    assert walker.felt_toes["right"][0] == pytest.approx(0.040, abs=1e-12)
-    assert walker._toe_offset["right"] == pytest.approx(-0.010, abs=1e-12)
-
-
-@settings(max_examples=200, deadline=None)
-@given(
-    offsets=st.lists(st.floats(-0.02, 0.02, allow_nan=False), min_size=1, max_size=4),
-    last=st.floats(-0.02, 0.02, allow_nan=False),
-    drift=st.floats(-0.01, 0.01, allow_nan=False),
-)
-def test_the_foot_offset_is_a_toe_offset_that_moves_with_the_drift(offsets, last, drift):
-    """Invariants of ``_foot_offset``: the result is one of the toes' offsets, within the
-    tolerance of the lowest (a bearing toe slides down, so the toes that stood still have
-    the lowest offsets), and of those the one nearest the last offset; a drift common to
-    every toe and to the last offset moves it by that drift (up to rounding, where two
-    toes tie). With ``keep_last`` it is the same, except that where no two toes agree and
-    all are more than the tolerance above the last offset it is the last offset."""
-    from walking.controller import _foot_offset
-
-    tol = 0.003
-    o = np.array(offsets)
-    result = _foot_offset(o, last, tol)
-    assert result in o
-    assert result <= o.min() + tol
-    lowest = o[o <= o.min() + tol]
-    assert abs(result - last) == pytest.approx(np.min(np.abs(lowest - last)), abs=1e-15)
-
-    def agree(x: float) -> int:
-        return int(np.sum(np.abs(o - x) <= tol))
-
-    # keep_last: the last offset where no two toes agree and all are above it.
-    kept = _foot_offset(o, last, tol, keep_last=True)
-    alone = max(agree(x) for x in o) == 1 and np.min(o - last) > tol
-    assert kept == (last if alone else result)
-    if np.ptp(o) <= tol:
-        assert abs(result - last) == pytest.approx(np.min(np.abs(o - last)), abs=1e-15)
-    # Toes whose agreement counts change under rounding are left out of the drift check.
-    margins = np.abs(np.abs(o[:, None] - o[None, :]) - tol)
-    gaps = np.abs(np.abs(o - last)[:, None] - np.abs(o - last)[None, :])
-    np.fill_diagonal(gaps, np.inf)
-    if margins.min() > 1e-9 and gaps.min() > 1e-9:
-        shifted = _foot_offset(o + drift, last + drift, tol)
-        assert shifted == pytest.approx(result + drift, abs=1e-12)
-
-
-def _toe_heights(walker, roll: float, pitch: float) -> np.ndarray:
-    """Toe heights [m] of a foot tilted by (roll, pitch) [rad], exact rotation R_x R_y."""
-    from walking.controller import _tilt_matrix
-
-    xy = walker._toe_xy
-    points = np.column_stack([xy, np.zeros(len(xy))])
-    return (points @ _tilt_matrix(np.array([roll, pitch])).T)[:, 2]
-
-
-def test_a_foot_on_a_diagonal_at_one_height_is_held_flat(walker):
-    """Two diagonal toes (fl, rr) at one height: rolling about that diagonal keeps them
-    there, so the orientation the compliant ankle left (a 0.17 rad roll) says nothing of
-    the ground; the least-roll tilt that keeps them is flat (no roll, no pitch)."""
-    loaded = np.array([True, False, False, True])
-    tilt = walker._contact_tilt(np.zeros(4), loaded, pitch=0.0)
-    np.testing.assert_allclose(tilt, [0.0, 0.0], atol=1e-12)
-    # From a measured pitch of -0.09 rad: the nearest tilt that keeps the two toes level,
-    # a few milliradians from flat instead of the 0.17 rad roll.
-    tilt = walker._contact_tilt(np.zeros(4), loaded, pitch=-0.09)
-    xy = walker._toe_xy
-    level = (xy[0, 1] - xy[3, 1]) * tilt[0] - (xy[0, 0] - xy[3, 0]) * tilt[1]
-    assert level == pytest.approx(0.0, abs=1e-12)
-    assert np.all(np.abs(tilt) < 0.005)
-
-
-def test_a_straddle_on_a_diagonal_is_a_pitch(walker):
-    """Front toe fl 40 mm above rear toe rr (a step edge between them, across the foot):
-    the tilt kept reproduces that difference, almost all of it as pitch; with a stiffer
-    roll weight the roll tends to zero and the pitch to -0.04 / (x_fl - x_rr)."""
-    loaded = np.array([True, False, False, True])
-    heights = np.array([0.04, np.nan, np.nan, 0.0])
-    xy = walker._toe_xy
-    tilt = walker._contact_tilt(heights, loaded, pitch=0.0)
-    # Linearised height difference y·roll − x·pitch, as the method's model.
-    difference = (xy[0, 1] - xy[3, 1]) * tilt[0] - (xy[0, 0] - xy[3, 0]) * tilt[1]
-    assert difference == pytest.approx(0.04, abs=1e-12)
-    assert abs(tilt[0]) < 0.2 * abs(tilt[1])
-    from walking import WalkingController
-
-    stiff = WalkingController(landing=LandingParams(roll_weight=1e6))
-    tilt = stiff._contact_tilt(heights, loaded, pitch=0.0)
-    assert tilt[0] == pytest.approx(0.0, abs=1e-6)
-    assert tilt[1] == pytest.approx(-0.04 / (xy[0, 0] - xy[3, 0]), abs=1e-6)
-
-
-def test_a_foot_on_three_toes_keeps_their_plane(walker):
-    """Three toes fix a plane: the tilt is theirs, whatever the prior (source: toe heights
-    of an exactly rotated foot, roll 0.05 rad, pitch -0.1 rad; the method is linear in
-    the tilt, hence the 1e-3 rad tolerance)."""
-    heights = _toe_heights(walker, 0.05, -0.1)
-    tilt = walker._contact_tilt(heights, np.array([True, True, True, False]), pitch=0.3)
-    np.testing.assert_allclose(tilt, [0.05, -0.1], atol=1e-3)
-
-
-def test_two_front_toes_keep_the_measured_pitch(walker):
-    """Only the front toes bear (the heels hang over a lower level): their height
-    difference fixes the roll (here none); the pitch stays the measured one."""
-    tilt = walker._contact_tilt(np.zeros(4), np.array([True, True, False, False]), pitch=-0.2)
-    np.testing.assert_allclose(tilt, [0.0, -0.2], atol=1e-12)

@@ -18,6 +18,7 @@ import numpy as np
 import placo
 from numpy.typing import NDArray
 
+from walking.frames import matrix_yaw, yaw_rotation
 from walking.gait import GaitParams, WalkCommand
 
 __all__ = ["PlannedTargets", "WalkPlanner", "planar"]
@@ -26,10 +27,8 @@ __all__ = ["PlannedTargets", "WalkPlanner", "planar"]
 def planar(T: NDArray) -> NDArray:
     """The planar part of a pose: x, y and yaw kept, z, roll and pitch dropped."""
     T = np.asarray(T)
-    yaw = math.atan2(T[1, 0], T[0, 0])
-    c, s = math.cos(yaw), math.sin(yaw)
     out = np.eye(4)
-    out[:3, :3] = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
+    out[:3, :3] = yaw_rotation(matrix_yaw(T))
     out[:2, 3] = T[:2, 3]
     return out
 
@@ -137,7 +136,7 @@ class WalkPlanner:
         )
         if pushed and t - self._last_replan >= g.step_adjust_interval:
             heading = T_world_stance["left"]
-            yaw = math.atan2(heading[1, 0], heading[0, 0])
+            yaw = matrix_yaw(heading)
             c, s = math.cos(yaw), math.sin(yaw)
             ex = c * dcm_error[0] + s * dcm_error[1]  # the error in the heading frame
             ey = -s * dcm_error[0] + c * dcm_error[1]
