@@ -24,7 +24,9 @@ import json
 import math
 import time
 
-from _pool import check_counts, field_parser, run_tasks
+from _options import check_counts, field_parser
+
+from biped.campaign import run_tasks
 
 
 def terrain_edges(terrain) -> list[tuple[float, float]]:

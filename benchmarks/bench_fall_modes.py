@@ -33,15 +33,15 @@ import math
 import time
 
 import numpy as np
-from _pool import (
+from _options import (
     add_landing_options,
     check_landing_options,
     field_parser,
     parse_field_args,
-    run_tasks,
     walk_params,
 )
 
+from biped.campaign import run_tasks
 from walking.landing import LANDING_MODES
 
 #: Toe patterns (``TOES`` order fl, fr, rl, rr) of a foot bearing on one side or one end.

@@ -21,7 +21,9 @@ import json
 import time
 
 import numpy as np
-from _pool import field_parser, paired_tasks, parse_field_args, run_tasks
+from _options import field_parser, paired_tasks, parse_field_args
+
+from biped.campaign import run_tasks
 
 
 def episode(args: tuple) -> dict:
@@ -53,12 +55,12 @@ def episode(args: tuple) -> dict:
         if walker is None:
             return
         for side in FOOT_SIDES:
-            felt = walker.felt_toes[side]
+            felt = walker.ground.felt_toes[side]
             known = np.isfinite(felt)
             if known.any():
                 felt[known] = true_toes(sim, side)[known]
-                walker.felt[side] = float(np.mean(felt[known]))
-        candidate = walker._felt_candidate
+                walker.ground.felt[side] = float(np.mean(felt[known]))
+        candidate = walker.ground.candidate
         if candidate is not None and walker._landing is not None:
             known = np.isfinite(candidate)
             candidate[known] = true_toes(sim, walker._landing.record.side)[known]

@@ -18,9 +18,10 @@ import json
 import time
 from pathlib import Path
 
-from _pool import check_counts, field_parser, run_tasks
+from _options import check_counts, field_parser
 from bench_edge_hazard import terrain_edges
 
+from biped.campaign import run_tasks
 from pcfs.clitools import check_output_file
 from pcfs.errors import PcfsError
 
@@ -66,7 +67,7 @@ def _length(text: str) -> float:
 def _plot(rows: list[dict], path: Path) -> None:
     from matplotlib.figure import Figure
 
-    from biped.stress import wilson_interval
+    from biped.campaign import wilson_interval
 
     fig = Figure(figsize=(5.6, 4.2), layout="constrained")
     ax = fig.subplots()

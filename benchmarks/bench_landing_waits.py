@@ -27,8 +27,9 @@ import json
 import time
 
 import numpy as np
-from _pool import check_counts, field_parser, run_tasks
+from _options import check_counts, field_parser
 
+from biped.campaign import run_tasks
 from walking.landing import LANDING_MODES
 
 

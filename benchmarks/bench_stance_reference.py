@@ -19,7 +19,9 @@ import math
 import statistics
 import time
 
-from _pool import field_parser, paired_tasks, parse_field_args, run_tasks
+from _options import field_parser, paired_tasks, parse_field_args
+
+from biped.campaign import run_tasks
 
 #: The felt-ground tolerance of the issue [m].
 FELT_TOLERANCE = 0.005

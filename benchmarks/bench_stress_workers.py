@@ -24,7 +24,7 @@ import time
 
 from distributed import Client
 
-from biped.stress import (
+from biped.campaign import (
     RESULTS_FILE,
     CampaignSpec,
     EpisodeOutcome,

@@ -29,14 +29,9 @@ import json
 import math
 import time
 
-from _pool import (
-    add_landing_options,
-    check_counts,
-    check_landing_options,
-    run_tasks,
-    walk_params,
-)
+from _options import add_landing_options, check_counts, check_landing_options, walk_params
 
+from biped.campaign import run_tasks
 from walking.observer import COM_OBSERVERS
 
 STRIDE = 0.2  # one stride of the default gait: two 0.1 m steps [m]

@@ -1,12 +1,13 @@
-"""Shared by the benchmark scripts: options, count checks, a process pool with progress."""
+"""Shared by the benchmark scripts: their options and count checks.
+
+The scripts run their episodes with :func:`biped.campaign.run_tasks` (the campaigns' runner).
+"""
 
 from __future__ import annotations
 
 import argparse
 import math
-import sys
-from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections.abc import Sequence
 from typing import NamedTuple
 
 
@@ -210,17 +211,3 @@ def paired_tasks(args: argparse.Namespace) -> list[tuple[float, int, bool]]:
     True: a field walked twice, without and with the change a benchmark compares."""
     seeds = range(args.seed0, args.seed0 + args.episodes)
     return [(args.height, seed, flag) for flag in (False, True) for seed in seeds]
-
-
-def run_tasks(fn: Callable, tasks: Sequence, workers: int) -> list:
-    """``fn(task)`` for every task on ``workers`` processes, progress on stderr.
-
-    Returns the results in the order of ``tasks``.
-    """
-    with ProcessPoolExecutor(workers) as pool:
-        futures = [pool.submit(fn, task) for task in tasks]
-        for done, future in enumerate(as_completed(futures), 1):
-            future.result()  # an episode's error surfaces as soon as it happens
-            print(f"\r{done}/{len(tasks)} episodes", end="", file=sys.stderr, flush=True)
-    print(file=sys.stderr)
-    return [future.result() for future in futures]
