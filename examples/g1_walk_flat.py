@@ -1,8 +1,9 @@
 """Walk the Unitree G1 on PCFS feet over flat ground: the demo to run first.
 
-Walks forward at 0.2 m/s, prints a summary, writes a short video (rendered headless with
-``MUJOCO_GL=egl``) and a plot of the planned and measured ZMP and CoM, into ``--out``
-(default: ``g1_walk_flat/`` next to this script).
+Walks forward at 0.2 m/s, prints the summary of biped walk, and writes a plot of the
+planned and measured ZMP and CoM and a short video (rendered headless with MUJOCO_GL=egl,
+after the walk, from the poses recorded during it) into --out (default: g1_walk_flat/ next
+to this script). Progress bars on stderr follow the walk and the rendering.
 
     python examples/g1_walk_flat.py [--duration 10] [--vx 0.2] [--no-video] [--out DIR]
 """
@@ -23,13 +24,17 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from biped.cli import walk_summary  # noqa: E402
 from biped.episodes import run_walk  # noqa: E402
 from biped.video import FrameVideo  # noqa: E402
-from pcfs.clitools import check_output_file  # noqa: E402
+from pcfs.clitools import RunProgress, check_output_file, flag_message  # noqa: E402
 from pcfs.errors import PcfsError  # noqa: E402
 from walking import WalkCommand  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
+
+#: The flag of each parameter a refused value names (pcfs.clitools.flag_message).
+FLAGS = {"duration [s]": "--duration", "vx": "--vx"}
 
 
 def plot_zmp_com(log: dict[str, np.ndarray], path: Path) -> Path:
@@ -54,12 +59,14 @@ def plot_zmp_com(log: dict[str, np.ndarray], path: Path) -> Path:
 
 def main() -> None:
     """Run the demo."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(
+        description=__doc__.split("\n")[0], formatter_class=argparse.ArgumentDefaultsHelpFormatter
+    )
     parser.add_argument("--duration", type=float, default=10.0, help="simulated time [s]")
     parser.add_argument("--vx", type=float, default=0.2, help="forward speed [m/s]")
     parser.add_argument("--out", type=Path, default=HERE / "g1_walk_flat", help="output folder")
     parser.add_argument("--no-video", action="store_true", help="skip the video")
-    parser.add_argument("--headless", action="store_true", help="never open a window (default)")
+    parser.add_argument("--headless", action="store_true", help="never open a window (always)")
     args = parser.parse_args()
     try:  # a bad value or an unwritable --out: one line and exit code 2, before the walk
         plot = check_output_file("--out", args.out / "zmp_com.png")
@@ -68,14 +75,20 @@ def main() -> None:
             if args.no_video
             else FrameVideo(args.out / "walk.mp4", fps=15, width=320, height=240)
         )
-        result = run_walk(WalkCommand(vx=args.vx), args.duration, frame_callback=video)
+        command = WalkCommand(vx=args.vx)
     except PcfsError as error:
-        parser.error(str(error))
-    for key, value in result.metrics().items():
-        print(f"{key:24s} {value}")
-    print(f"plot: {plot_zmp_com(result.log, plot)}")
+        parser.error(flag_message(error, FLAGS))
+    progress = RunProgress("walking", args.duration, "s", enabled=True)
+    try:  # a bad --duration: the bar closed where it was, one line and exit code 2
+        result = run_walk(command, args.duration, frame_callback=video, progress=progress)
+    except PcfsError as error:
+        progress.close()
+        parser.error(flag_message(error, FLAGS))
+    progress.finish(result.sim_time_s)
+    print("\n".join(walk_summary(result, course=False)))
+    print(f"plot: {plot_zmp_com(result.log, plot)}", flush=True)
     if video is not None:
-        print(f"video: {video.write()}")
+        print(f"video: {video.write(progress=True)}")
 
 
 if __name__ == "__main__":

@@ -10,17 +10,22 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from pcfs.clitools import check_output_file
+from pcfs.clitools import check_output_file, flag_message
 from pcfs.errors import PcfsError
 from pcfs.landing import CONTROLLERS, LandingScenario, make_controller, simulate_landings
 from pcfs.plots import plot_landing
 
 HERE = Path(__file__).resolve().parent
 
+#: The flag of each parameter a refused value names (pcfs.clitools.flag_message).
+FLAGS = {"h [m]": "--h"}
+
 
 def main() -> None:
     """Run the example."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(
+        description=__doc__.split("\n")[0], formatter_class=argparse.ArgumentDefaultsHelpFormatter
+    )
     parser.add_argument("--h", type=float, default=0.02, help="actual minus predicted ground [m]")
     parser.add_argument("--out", type=Path, default=HERE / "pcfs_landing.png", help="plot file")
     parser.add_argument(
@@ -31,7 +36,7 @@ def main() -> None:
         check_output_file("--out", args.out)
         scenario = LandingScenario(h=args.h)
     except PcfsError as error:
-        parser.error(str(error))
+        parser.error(flag_message(error, FLAGS))
     for name in CONTROLLERS:
         batch = simulate_landings(make_controller(name), scenario, record=(name == "pi"))
         m = batch.metrics()

@@ -12,14 +12,17 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
+
 from pcfs.clitools import (
     EXIT_USAGE,
     UsageParser,
     check_output_dir,
     check_output_file,
+    flag_message,
     json_ready,
 )
-from pcfs.errors import PcfsError
+from pcfs.errors import InvalidParameterError, PcfsError
 from pcfs.landing import (
     CONTROLLERS,
     DEFAULT_GAINS,
@@ -32,8 +35,46 @@ from pcfs.landing import (
     make_controller,
     simulate_landings,
 )
+from pcfs.landing.scenario import MAX_PERIOD
 
 __all__ = ["main"]
+
+#: The finest ground grid ``analyze`` maps, points per axis: 500 x 500 grounds, finer
+#: than the 6.4 in map drawn at 110 dpi (about 700 px wide) can show.
+MAX_GRID = 500
+#: The finest ground sweep ``paper`` runs, points per axis: 200 x 200 landings of 3 s.
+MAX_SWEEP = 200
+#: The longest command delay ``analyze`` takes [control periods]: each period of delay is
+#: a state of the sampled loop; 50 periods is half a second at the paper's 10 ms.
+MAX_ANALYZE_DELAY = 50
+
+#: The flag that sets each parameter the library may refuse (its error's ``name``), so
+#: that an error names the flag (:func:`pcfs.clitools.flag_message`).
+FLAGS = {
+    "h [m]": "--h",
+    "gain kp [m/N]": "--kp",
+    "gain ki [m/(N s)]": "--ki",
+    "gain kd [m s/N]": "--kd",
+    "compliance stiffness kc [N/m]": "--kc",
+    "foot mass [kg]": "--mass",
+    "foot spring stiffness K_f [N/m]": "--foot-stiffness",
+    "ground stiffness K_g [N/m]": "--ground-stiffness",
+    "ground damping C_g [N s/m]": "--ground-damping",
+    "control period T [s]": "--period",
+    "filter cut-off [rad/s]": "--cutoff",
+    "delay [periods]": "--delay",
+    "noise std [N]": "--noise",
+    "noise seed": "--seed",
+    "duration [s]": "--duration",
+}
+#: The flag of the ground grid's size, per command.
+_GRID_FLAGS = {"analyze": "--grid", "paper": "--sweep"}
+
+
+def _check_at_most(flag: str, value: float, limit: float, unit: str = "") -> None:
+    """Raise unless ``value`` is at most ``limit`` (the flag's upper bound)."""
+    if value > limit:
+        raise InvalidParameterError(flag, value, f"<= {limit:g}{unit}")
 
 
 def _emit(result: dict[str, object], as_json: bool, lines: Sequence[str]) -> None:
@@ -79,6 +120,9 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     from pcfs.stability import GroundGrid, analyze
 
     check_output_file("--plot", args.plot)
+    _check_at_most("--grid", args.grid, MAX_GRID)
+    _check_at_most("--period", args.period, MAX_PERIOD, " s")
+    _check_at_most("--delay", args.delay, MAX_ANALYZE_DELAY, " periods")
     report = analyze(
         _foot(args),
         _gains(args),
@@ -169,9 +213,12 @@ def _cmd_land(args: argparse.Namespace) -> int:
     ground = GroundParams(args.ground_stiffness, args.ground_damping)
     scenario = _scenario(args, filter_cutoff=args.cutoff)
     controller = make_controller(args.controller, _gains(args), args.period)
-    batch = simulate_landings(
-        controller, scenario, foot, ground.stiffness, ground.damping, record=bool(args.plot)
-    )
+    # An unstable loop (gains far past the stable ones) overflows; its figures say so
+    # (stable: False), without numpy's warnings.
+    with np.errstate(over="ignore", invalid="ignore"):
+        batch = simulate_landings(
+            controller, scenario, foot, ground.stiffness, ground.damping, record=bool(args.plot)
+        )
     result: dict[str, object] = {
         "controller": args.controller,
         "h_m": args.h,
@@ -263,6 +310,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
             print(message, file=sys.stderr, flush=True)
 
     out = check_output_dir("--out", args.out)
+    _check_at_most("--sweep", args.sweep, MAX_SWEEP)
     summary = run_paper(
         out,
         _foot(args),
@@ -295,17 +343,30 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``pcfs`` argument parser."""
-    parser = UsageParser(prog="pcfs", description=__doc__.split("\n")[0])
+    parser = UsageParser(
+        prog="pcfs",
+        description="The pcfs command line: analyze, land, drop and paper, on the paper's "
+        "PCFS foot.",
+    )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=UsageParser)
 
     p = sub.add_parser("analyze", help="stability of the PI/PID landing loops over grounds")
     _gain_arguments(p)
     _foot_arguments(p)
-    p.add_argument("--period", type=float, default=DEFAULT_PERIOD, help="control period T [s]")
+    p.add_argument(
+        "--period", type=float, default=DEFAULT_PERIOD, help="control period T, at most 0.1 [s]"
+    )
     p.add_argument("--cutoff", type=float, default=100.0, help="force filter cut-off [rad/s]")
     p.add_argument("--delay", type=int, default=0, help="command delay [control periods]")
-    p.add_argument("--grid", type=int, default=50, help="grid points per axis (>= 50 advised)")
-    p.add_argument("--plot", metavar="PNG", help="write the sampled spectral-radius map")
+    p.add_argument(
+        "--grid",
+        type=int,
+        default=50,
+        help=f"grid points per axis, in [1, {MAX_GRID}] (>= 50 advised)",
+    )
+    p.add_argument(
+        "--plot", metavar="PNG", help="write the sampled spectral-radius map (default: none)"
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_analyze)
 
@@ -314,9 +375,16 @@ def build_parser() -> argparse.ArgumentParser:
         "--h",
         type=float,
         default=0.02,
-        help="actual minus predicted ground level [m] (> 0: early touchdown)",
+        help="actual minus predicted ground level, > 0: early touchdown; in (-0.1, 0.1]: the "
+        "sole starts 0.10 m above the ground, and a larger h would land it before landing "
+        "control starts [m]",
     )
-    p.add_argument("--controller", choices=sorted(CONTROLLERS), default="pi")
+    p.add_argument(
+        "--controller",
+        choices=sorted(CONTROLLERS),
+        default="pi",
+        help="landing controller: " + ", ".join(sorted(CONTROLLERS)),
+    )
     _gain_arguments(p)
     _foot_arguments(p)
     p.add_argument(
@@ -325,25 +393,40 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--ground-damping", type=float, default=DEFAULT_GROUND.damping, help="C_g [N s/m]"
     )
-    p.add_argument("--period", type=float, default=DEFAULT_PERIOD, help="control period T [s]")
+    p.add_argument(
+        "--period", type=float, default=DEFAULT_PERIOD, help="control period T, at most 0.1 [s]"
+    )
     p.add_argument("--cutoff", type=float, default=100.0, help="force filter cut-off [rad/s]")
     p.add_argument("--delay", type=int, default=0, help="command delay [control periods]")
     p.add_argument("--noise", type=float, default=0.0, help="force-sensor noise std [N]")
     p.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
     p.add_argument("--duration", type=float, default=3.0, help="simulated time [s]")
-    p.add_argument("--plot", metavar="PNG", help="write the (a)(b)(c) figure")
+    p.add_argument("--plot", metavar="PNG", help="write the (a)(b)(c) figure (default: none)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_land)
 
     p = sub.add_parser("drop", help="drop a MuJoCo PCFS foot under a landing controller")
-    p.add_argument("--foot", choices=("2d", "3d", "rigid"), default="3d")
+    p.add_argument(
+        "--foot",
+        choices=("2d", "3d", "rigid"),
+        default="3d",
+        help="MuJoCo foot: 2d (the paper's two-arm foot), 3d (four sprung toes, the biped's) or "
+        "rigid (no foot spring)",
+    )
     p.add_argument(
         "--h",
         type=float,
         default=0.01,
-        help="actual minus predicted ground level [m] (> 0: early touchdown)",
+        help="actual minus predicted ground level, > 0: early touchdown; in (-0.1, 0.1]: the "
+        "sole starts 0.10 m above the ground, and a larger h would land it before landing "
+        "control starts [m]",
     )
-    p.add_argument("--controller", choices=sorted(CONTROLLERS), default="pi")
+    p.add_argument(
+        "--controller",
+        choices=sorted(CONTROLLERS),
+        default="pi",
+        help="landing controller: " + ", ".join(sorted(CONTROLLERS)),
+    )
     _gain_arguments(p)
     p.add_argument(
         "--ground-stiffness", type=float, default=DEFAULT_GROUND.stiffness, help="K_g [N/m]"
@@ -362,18 +445,20 @@ def build_parser() -> argparse.ArgumentParser:
         "--period",
         type=float,
         default=DEFAULT_PERIOD,
-        help="control period T [s], a multiple of the 0.25 ms physics step",
+        help="control period T, at most 0.1, a multiple of the 0.25 ms physics step [s]",
     )
     p.add_argument("--delay", type=int, default=0, help="command delay [control periods]")
     p.add_argument("--noise", type=float, default=0.0, help="force-sensor noise std [N]")
     p.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
     p.add_argument("--duration", type=float, default=3.0, help="simulated time [s]")
-    p.add_argument("--plot", metavar="PNG", help="write the figure (with the 1-DOF model)")
+    p.add_argument(
+        "--plot", metavar="PNG", help="write the figure, with the 1-DOF model (default: none)"
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_drop)
 
     p = sub.add_parser("paper", help="reproduce the paper's figures into a folder")
-    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--out", required=True, help="output folder (required)")
     _gain_arguments(p)
     _foot_arguments(p)
     p.add_argument(
@@ -382,7 +467,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--ground-damping", type=float, default=DEFAULT_GROUND.damping, help="C_g [N s/m]"
     )
-    p.add_argument("--sweep", type=int, default=50, help="ground-sweep grid points per axis")
+    p.add_argument(
+        "--sweep",
+        type=int,
+        default=50,
+        help=f"ground-sweep grid points per axis, in [1, {MAX_SWEEP}]",
+    )
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.set_defaults(func=_cmd_paper)
     return parser
@@ -395,7 +485,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return args.func(args)
     except PcfsError as error:
-        print(f"pcfs {args.command}: error: {error}", file=sys.stderr)
+        grid = _GRID_FLAGS.get(args.command)
+        flags = {**FLAGS, **({"n_stiffness": grid, "n_damping": grid} if grid else {})}
+        print(f"pcfs {args.command}: error: {flag_message(error, flags)}", file=sys.stderr)
         return EXIT_USAGE
     except OSError as error:
         print(f"pcfs {args.command}: error: {error}", file=sys.stderr)

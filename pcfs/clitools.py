@@ -4,24 +4,144 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 import tempfile
+from collections.abc import Mapping
 from pathlib import Path
-from typing import NoReturn
+from typing import IO, NoReturn
 
-from pcfs.errors import OutputPathError
+from tqdm import tqdm
 
-__all__ = ["EXIT_USAGE", "UsageParser", "check_output_dir", "check_output_file", "json_ready"]
+from pcfs.errors import InvalidParameterError, OutputPathError, PcfsError
+
+__all__ = [
+    "EXIT_USAGE",
+    "DefaultsHelpFormatter",
+    "RunProgress",
+    "UsageParser",
+    "check_output_dir",
+    "check_output_file",
+    "flag_message",
+    "json_ready",
+]
 
 #: Exit code of a user mistake (bad value, unknown name).
 EXIT_USAGE = 2
 
 
 class UsageParser(argparse.ArgumentParser):
-    """An argument parser whose errors are one line on stderr and exit code 2."""
+    """An argument parser whose errors are one line on stderr and exit code 2.
+
+    Its help shows each option's default (:class:`DefaultsHelpFormatter`, unless another
+    ``formatter_class`` is given).
+    """
+
+    def __init__(self, *args: object, **kwargs: object) -> None:
+        kwargs.setdefault("formatter_class", DefaultsHelpFormatter)
+        super().__init__(*args, **kwargs)
 
     def error(self, message: str) -> NoReturn:
         """Print ``message`` as one line and exit with code 2."""
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+class DefaultsHelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Help that shows each option's default, as ``(default: ...)``.
+
+    An option whose default is None (worked out at run time) or a switch (``store_true``)
+    is left as it is: its help says in words what it defaults to.
+    """
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if action.default is None or isinstance(action.default, bool) or "default" in text:
+            return text
+        return super()._get_help_string(action)
+
+
+def flag_message(error: PcfsError, flags: Mapping[str, str]) -> str:
+    """The one-line message of ``error``, naming the command-line flag it refused.
+
+    Args:
+        error: A parameter error raised by the library (its ``name`` is the parameter's,
+            as ``"h [m]"``).
+        flags: Parameter name to the flag that sets it (``{"h [m]": "--h"}``).
+
+    Returns:
+        ``argument --h: invalid h [m]: 1.0 (must be <= 0.1)`` (argparse's own form;
+        ``argument --grid: 600 (must be <= 500)`` for an error named after the flag
+        itself), or the error's message as it is when no flag sets that parameter.
+    """
+    if isinstance(error, InvalidParameterError):
+        if error.name.startswith("--"):  # the command line's own bound on a flag
+            return f"argument {error.name}: {error.value!r} (must be {error.requirement})"
+        if error.name in flags:
+            return f"argument {flags[error.name]}: {error}"
+    return str(error)
+
+
+class RunProgress:
+    """A progress bar (tqdm, on stderr) of a run that reports the fraction it has done.
+
+    Call it with the fraction done (the episodes' ``progress`` callback); :meth:`finish`
+    once the run has ended, early or not, takes the bar to 100 %.
+
+    Args:
+        label: What runs (``"walking"``).
+        total: The run's planned length, in ``unit`` (its simulated time [s]); the bar
+            is off for one that is not finite and > 0.
+        unit: The unit of ``total``.
+        enabled: Show the bar; None: only when ``file`` is a terminal.
+        file: Where to draw it (default: stderr).
+    """
+
+    def __init__(
+        self,
+        label: str,
+        total: float,
+        unit: str = "s",
+        enabled: bool | None = None,
+        file: IO[str] | None = None,
+    ) -> None:
+        self._total = float(total)
+        if not (math.isfinite(self._total) and self._total > 0.0):
+            enabled = False  # nothing to show: the run itself refuses such a length
+        self._bar = tqdm(
+            total=self._total,
+            desc=label,
+            unit=unit,
+            file=sys.stderr if file is None else file,
+            disable=None if enabled is None else not enabled,
+            bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} "
+            + unit
+            + " [{elapsed}<{remaining}]",
+        )
+
+    @property
+    def fraction(self) -> float:
+        """The share of the bar filled so far [-]."""
+        return self._bar.n / self._bar.total if self._bar.total else 1.0
+
+    def __call__(self, fraction: float) -> None:
+        """Move the bar to ``fraction`` [-] of the planned total."""
+        self._bar.update(max(0.0, fraction * self._total - self._bar.n))
+
+    def finish(self, done: float | None = None) -> None:
+        """The run has ended: fill the bar to 100 % and close it.
+
+        Args:
+            done: How much the run did, in ``unit`` (a walk that crossed its course
+                early: its simulated time); the bar's total becomes it. None: the
+                planned total.
+        """
+        if done is not None:
+            self._bar.total = float(done)
+        self._bar.update(self._bar.total - self._bar.n)
+        self._bar.close()
+
+    def close(self) -> None:
+        """Close the bar where it is (the run failed)."""
+        self._bar.close()
 
 
 def json_ready(value: object) -> object:

@@ -76,6 +76,11 @@ def test_versions_are_a_new_dictionary_each_call():
         (["stand", "--push", "-5"], "-5"),
         (["stand", "--duration", "abc"], "abc"),
         (["stand", "--video", "/tmp/out.avi", "--duration", "0.1"], "out.avi"),
+        (["stand", "--duration", "nan"], "argument --duration: nan (must be > 0)"),
+        (["stand", "--duration", "inf"], "argument --duration: invalid duration [s]: inf"),
+        (["stand", "--push", "inf"], "argument --push: inf (must be in [0, 1000] N)"),
+        (["stand", "--push", "10", "--push-time", "1e6"], "argument --push-time: 1000000.0"),
+        (["stand", "--push", "10", "--push-duration", "inf"], "argument --push-duration: inf"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(capsys, argv, fragment):
@@ -128,6 +133,31 @@ def test_walk_json_and_log(tmp_path, capsys):
         (["walk", "--terrain", "step-up+stairs", "--gap", "-1"], "gap [m]: -1"),
         (["walk", "--terrain", "stairs", "--gap", "0.5"], "only combinations"),
         (["walk", "--landing", "off", "--stance-reference"], "landing off"),
+        (["walk", "--vx", "2"], "argument --vx: invalid vx: 2.0 (must be within ±0.3)"),
+        (["walk", "--feet", "wooden"], "argument --feet: 'wooden' (must be one of pcfs, rigid)"),
+        (["walk", "--landing", "hop"], "argument --landing: "),
+        (["walk", "--com-observer", "imu"], "argument --com-observer: "),
+        (["walk", "--push", "inf"], "argument --push: inf (must be in [0, 1000] N)"),
+        (["walk", "--push", "1e6"], "argument --push: 1000000.0"),
+        (["walk", "--push", "nan"], "argument --push: nan"),
+        (["walk", "--push", "30", "--duration", "2"], "argument --push-time: 5.0"),
+        (["walk", "--push", "30", "--push-duration", "inf"], "argument --push-duration: inf"),
+        (["walk", "--push", "30", "--push-duration", "0"], "argument --push-duration: 0.0"),
+        (["walk", "--push", "30", "--push-direction", "z"], "argument --push-direction: 'z'"),
+        (["walk", "--duration", "nan"], "argument --duration: nan (must be > 0)"),
+        (["walk", "--duration", "inf"], "argument --duration: invalid duration [s]: inf"),
+        (["walk", "--terrain", "stairs", "--count", "0"], "argument --count: "),
+        (["walk", "--terrain", "stairs", "--run", "9"], "argument --run: "),
+        (["walk", "--terrain", "slope", "--angle", "nan"], "argument --angle: "),
+        (["walk", "--single-support", "inf"], "argument --single-support: "),
+        (["walk", "--noise", "nan"], "argument --noise: "),
+        (["walk", "--yaw-rate", "1"], "argument --yaw-rate: "),
+        (
+            ["walk", "--contact-force", "1e6"],
+            "argument --contact-force: 1000000.0 (must be <= 300 N)",
+        ),
+        (["walk", "--single-support", "1e6"], "argument --single-support: 1000000.0"),
+        (["walk", "--noise", "1e6"], "argument --noise: 1000000.0 (must be <= 10)"),
     ],
 )
 def test_walk_bad_input(capsys, argv, fragment):
@@ -189,7 +219,7 @@ def test_video_write_failure_is_reported_not_raised():
     class BrokenVideo:
         path = "/nowhere/out.mp4"
 
-        def write(self):
+        def write(self, progress=False):
             raise BrokenPipeError(32, "Broken pipe")
 
     out = {}
@@ -356,12 +386,13 @@ def test_walk_foot_rise_ratio_reaches_the_walk(monkeypatch):
 
 def test_walk_single_support(capsys, monkeypatch):
     """``--single-support`` reaches the JSON (``single_support_s``, the gait's 0.4 s without
-    it) and the gait that ``run_walk`` is given; one that is not > 0 is one line naming it,
-    exit 2."""
+    it) and the gait that ``run_walk`` is given; one that is not in (0, 2] s is one line
+    naming it, exit 2."""
     assert _short_walk(capsys)["single_support_s"] == 0.4
     assert _short_walk(capsys, "--single-support", "0.35")["single_support_s"] == 0.35
     for bad in ("0", "-0.1", "inf"):
-        assert "single_support_duration: " in _refused_walk(capsys, "--single-support", bad)
+        line = _refused_walk(capsys, "--single-support", bad)
+        assert "argument --single-support: " in line and bad in line
     import biped.episodes
 
     seen = []
@@ -406,3 +437,120 @@ def test_model_export_json(tmp_path, capsys):
     assert main(["model", "export", "--out", str(tmp_path), "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
     assert any(f.endswith("scene.xml") for f in result["files"])
+
+
+def _subparsers(parser):
+    """``{name: parser}`` of a parser's sub-commands."""
+    import argparse
+
+    (action,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    return action.choices
+
+
+@pytest.mark.parametrize("command", [("stand",), ("walk",), ("model", "export")])
+def test_help_is_plain_text_with_defaults(command):
+    """No RST backticks in the help, and every option that takes a value shows its default
+    (argparse's ``(default: ...)``, or the words ``default: ...`` in its help)."""
+    from biped.cli import build_parser
+
+    parser = build_parser()
+    assert "`" not in parser.format_help()
+    for name in command:
+        parser = _subparsers(parser)[name]
+    assert "`" not in parser.format_help()
+    formatter = parser._get_formatter()
+    for action in parser._actions:
+        if not action.option_strings or action.nargs == 0 or action.required:
+            continue  # switches (--json, --help, --stance-reference), required options
+        shown = formatter._get_help_string(action) % {"default": action.default}
+        assert "default" in shown, action.option_strings
+
+
+def _crossed_early(**changes):
+    """A WalkResult of a course crossed after 13 s of a 30 s walk (made up, not simulated)."""
+    from biped.episodes import WalkResult
+
+    figures = dict(
+        fell=False,
+        fall_time_s=None,
+        distance_m=2.2,
+        steps=24,
+        sim_time_s=13.0,
+        wall_time_s=3.0,
+        zmp_error_rms_m=0.016,
+        max_tilt_deg=4.0,
+        base_position_error_m=0.02,
+        turned_rad=0.0,
+        diverged=False,
+        crossed=True,
+        landing="pi",
+        feet="pcfs",
+        landings=24,
+        peak_impact_N=480.0,
+        max_landing_height_error_m=0.001,
+        mean_force_convergence_s=0.08,
+        waited_s=0.5,
+        unsensed_contact_time_s=0.0,
+    )
+    return WalkResult(**{**figures, **changes})
+
+
+def test_walk_progress_ends_at_100_percent_on_a_course_crossed_early(capsys, monkeypatch):
+    """The bar follows the fraction run_walk reports (43 % of the planned 30 s, the last
+    report before a course crossed at 13 s) and, once the walk has ended, stands at 100 %
+    of what was walked: 13.0/13.0 s."""
+    import sys
+
+    import biped.episodes
+
+    def crossed_at_13_s(command, duration, progress=None, **kwargs):
+        assert duration == 30.0
+        progress(0.433)
+        return _crossed_early()
+
+    monkeypatch.setattr(biped.episodes, "run_walk", crossed_at_13_s)
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)  # the bar is drawn on a terminal
+    assert main(["walk", "--terrain", "step-up", "--duration", "30"]) == 0
+    captured = capsys.readouterr()
+    states = captured.err.replace("\n", "\r").split("\r")
+    final = [x for x in states if x.startswith("walking:")][-1]
+    assert final.startswith("walking: 100%") and "13.0/13.0 s" in final
+    assert "course CROSSED" in captured.out and "real-time factor 4.3" in captured.out
+
+
+def test_walk_progress_is_off_with_json_or_without_a_terminal(capsys, monkeypatch):
+    import biped.episodes
+
+    def crossed_at_13_s(command, duration, progress=None, **kwargs):
+        progress(0.5)
+        return _crossed_early()
+
+    monkeypatch.setattr(biped.episodes, "run_walk", crossed_at_13_s)
+    assert main(["walk", "--terrain", "step-up", "--duration", "30"]) == 0  # not a terminal
+    assert "walking" not in capsys.readouterr().err
+    import sys
+
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    assert main(["walk", "--terrain", "step-up", "--duration", "30", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert "walking" not in captured.err and json.loads(captured.out)["crossed"] is True
+
+
+def test_run_progress_finishes_at_100_percent():
+    """pcfs.clitools.RunProgress: fed fractions, then finished on a run that ended early;
+    and left where it was when closed after a failure."""
+    import io
+
+    from pcfs.clitools import RunProgress
+
+    out = io.StringIO()
+    bar = RunProgress("walking", 30.0, "s", enabled=True, file=out)
+    bar(0.2)
+    bar(0.433)
+    assert bar.fraction == pytest.approx(0.433, abs=1e-12)
+    bar.finish(13.0)
+    assert bar.fraction == 1.0 and "100%" in out.getvalue().split("\r")[-1]
+    failed = RunProgress("walking", 30.0, "s", enabled=True, file=io.StringIO())
+    failed(0.5)
+    failed.close()
+    assert failed.fraction == pytest.approx(0.5, abs=1e-12)

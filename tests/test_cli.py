@@ -6,10 +6,11 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from pcfs.cli import main
-from pcfs.landing import PIController, simulate_landings
+from pcfs.landing import LandingScenario, PIController, simulate_landings
 
 LAND_KEYS = {
     "touchdown_time_s",
@@ -136,6 +137,14 @@ def test_paper_writes_figures_and_summary(tmp_path, capsys):
         (["drop", "--period", "0.0101"], "0.0101"),
         (["drop", "--ground-stiffness", "nan"], "nan"),
         (["drop", "--step-height", "-0.01"], "-0.01"),
+        (["land", "--h", "1e6"], "argument --h: invalid h [m]: 1000000.0 (must be <= 0.1"),
+        (["drop", "--h", "0.11"], "argument --h: invalid h [m]: 0.11 (must be <= 0.1"),
+        (["land", "--period", "1e6"], "argument --period: "),
+        (["land", "--delay", "300"], "argument --delay: "),
+        (["analyze", "--grid", "501"], "--grid: 501 (must be <= 500)"),
+        (["analyze", "--period", "0.2"], "--period: 0.2 (must be <= 0.1 s)"),
+        (["analyze", "--delay", "51"], "--delay: 51 (must be <= 50 periods)"),
+        (["paper", "--out", "/tmp/unused", "--sweep", "201"], "--sweep: 201 (must be <= 200)"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(capsys, argv, fragment):
@@ -226,3 +235,86 @@ def test_paper_out_under_a_file_fails_before_the_run(tmp_path, capsys, monkeypat
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and f"--out {target}" in err
     assert "a_file is a file, not a folder" in err
+
+
+@pytest.mark.parametrize(
+    "argv, flag, value",
+    [
+        (["land", "--h", "-1"], "--h", "-1.0"),
+        (["land", "--h", "nan"], "--h", "nan"),
+        (["land", "--kp", "-1"], "--kp", "-1.0"),
+        (["land", "--ki", "inf"], "--ki", "inf"),
+        (["land", "--kd", "-1"], "--kd", "-1.0"),
+        (["land", "--kc", "0"], "--kc", "0.0"),
+        (["land", "--mass", "0"], "--mass", "0.0"),
+        (["land", "--foot-stiffness=-inf"], "--foot-stiffness", "-inf"),
+        (["land", "--ground-stiffness", "0"], "--ground-stiffness", "0.0"),
+        (["land", "--ground-damping", "-1"], "--ground-damping", "-1.0"),
+        (["land", "--cutoff", "0"], "--cutoff", "0.0"),
+        (["land", "--delay", "-1"], "--delay", "-1"),
+        (["land", "--noise", "-1"], "--noise", "-1.0"),
+        (["land", "--seed", "-1"], "--seed", "-1"),
+        (["land", "--duration", "0"], "--duration", "0.0"),
+        (["drop", "--duration", "inf"], "--duration", "inf"),
+        (["analyze", "--grid", "0"], "--grid", "0"),
+        (["analyze", "--grid", "501"], "--grid", "501"),
+        (["analyze", "--delay", "51"], "--delay", "51"),
+        (["analyze", "--ki", "0"], "--ki", "0.0"),
+        (["paper", "--out", "/tmp/unused", "--sweep", "0"], "--sweep", "0"),
+    ],
+)
+def test_bad_input_names_the_flag_and_the_value(capsys, argv, flag, value):
+    """Every refused value: one line that names the flag (as argparse's own errors do,
+    ``argument --flag: ...``) and the value, exit code 2."""
+    assert exit_code(argv) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert f"argument {flag}: " in line and value in line and "Traceback" not in line
+
+
+def test_landing_scenario_bounds_the_ground_error():
+    """``h`` up to the start height: with the paper's control start at half the cosine
+    descent (r = (1 - cos(pi/2)) / 2 = 1/2), the sole reference reaches the actual ground
+    as landing control starts when h = start_height (1/r - 1) = start_height (exact)."""
+    from pcfs.errors import InvalidParameterError
+
+    assert LandingScenario().max_ground_error == pytest.approx(0.10, rel=1e-12)
+    assert LandingScenario(h=0.0999).h == 0.0999
+    with pytest.raises(InvalidParameterError, match=r"h \[m\]: 0\.1001"):
+        LandingScenario(h=0.1001)
+    # Control at a quarter of the descent: r = (1 - cos(pi/4)) / 2, limit 0.1 (1/r - 1).
+    quarter = LandingScenario(control_start_fraction=0.25)
+    r = (1.0 - np.cos(np.pi / 4.0)) / 2.0
+    assert quarter.max_ground_error == pytest.approx(0.1 * (1.0 / r - 1.0), rel=1e-12)
+    assert LandingScenario(control_start_fraction=0.0, h=5.0).max_ground_error == np.inf
+    with pytest.raises(InvalidParameterError, match="<= 0.1"):
+        LandingScenario(period=0.2)
+
+
+def _subparsers(parser):
+    """``{name: parser}`` of a parser's sub-commands."""
+    import argparse
+
+    (action,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    return action.choices
+
+
+def assert_help_is_plain_with_defaults(parser):
+    """No RST backticks in the help, and every option that takes a value shows its
+    default (argparse's ``(default: ...)``, or the words ``default: ...`` in its help)."""
+    text = parser.format_help()
+    assert "`" not in text, text
+    formatter = parser._get_formatter()
+    for action in parser._actions:
+        if not action.option_strings or action.nargs == 0 or action.required:
+            continue  # positionals, switches (--json, --help), required options
+        shown = formatter._get_help_string(action) % {"default": action.default}
+        assert "default" in shown, (parser.prog, action.option_strings)
+
+
+@pytest.mark.parametrize("command", ["analyze", "land", "drop", "paper"])
+def test_help_is_plain_text_with_defaults(command):
+    from pcfs.cli import build_parser
+
+    parser = build_parser()
+    assert "`" not in parser.format_help()
+    assert_help_is_plain_with_defaults(_subparsers(parser)[command])

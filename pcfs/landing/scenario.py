@@ -9,10 +9,20 @@ the ground early). The sole reference descends to ``z_p`` on a cosine profile ov
 from the spring equation (``x2r = x1r + l2 - F_r / K_f``) so that the foot would press
 with ``F_r`` on the predicted ground. Landing control starts at the middle of the
 reference trajectory (``control_start_fraction`` of ``descent_duration``).
+
+The protocol can represent a ground error ``h`` between two limits. Below
+``-start_height`` the predicted ground is above the sole's start. Above
+``start_height (1 / r - 1)``, with ``r = (1 - cos(pi control_start_fraction)) / 2`` the share
+of the cosine descent done when landing control starts, the sole reference reaches the
+actual ground while the sole is still under position control: the foot lands before the
+landing controller runs, so the experiment no longer tests it (with the paper's defaults,
+``r = 1/2``: ``|h| < 0.10 m``, the paper's tests being ``|h| <= 4 cm``). The control
+period is at most :data:`MAX_PERIOD`, and the command delay shorter than the run.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,10 +39,13 @@ from pcfs.errors import (
 from pcfs.landing.controllers import DEFAULT_PERIOD
 from pcfs.landing.model import FootParams
 
-__all__ = ["MAX_DURATION", "LandingScenario"]
+__all__ = ["MAX_DURATION", "MAX_PERIOD", "LandingScenario"]
 
 #: The longest landing a scenario simulates [s] (the paper's run for 1–3 s).
 MAX_DURATION = 60.0
+#: The slowest control loop a scenario runs [s]: ten times the paper's 10 ms; a slower one
+#: would take at most two samples of the 0.2 s force ramp.
+MAX_PERIOD = 0.1
 
 
 @dataclass(frozen=True)
@@ -74,10 +87,25 @@ class LandingScenario:
         fraction = check_finite("control start fraction [-]", self.control_start_fraction)
         if not 0.0 <= fraction <= 1.0:
             raise InvalidParameterError("control start fraction [-]", fraction, "in [0, 1]")
+        limit = self.max_ground_error
+        if self.h > limit:
+            raise InvalidParameterError(
+                "h [m]",
+                self.h,
+                f"<= {limit:.4g} (the sole's reference would reach the actual ground before "
+                "landing control starts)",
+            )
         check_positive("control period T [s]", self.period)
+        check_at_most("control period T [s]", self.period, MAX_PERIOD)
         check_positive("filter cut-off [rad/s]", self.filter_cutoff)
         if int(self.delay_periods) != self.delay_periods or self.delay_periods < 0:
             raise InvalidParameterError("delay [periods]", self.delay_periods, "an integer >= 0")
+        if self.delay_periods * self.period >= self.duration:
+            raise InvalidParameterError(
+                "delay [periods]",
+                self.delay_periods,
+                f"< duration / period = {self.duration / self.period:g} (no command would arrive)",
+            )
         check_non_negative("noise std [N]", self.noise_std)
         check_positive("sensor rate [Hz]", self.sensor_rate)
         check_positive("plant step [s]", self.plant_step)
@@ -85,6 +113,16 @@ class LandingScenario:
         check_positive("final window [s]", self.final_window)
         if self.final_window >= self.duration:
             raise InvalidParameterError("final window [s]", self.final_window, "< duration")
+
+    @property
+    def max_ground_error(self) -> float:
+        """The largest ``h`` the protocol represents [m] (inf: control from the start).
+
+        A larger one has the sole reference reach the actual ground before landing control
+        starts.
+        """
+        share = 0.5 * (1.0 - math.cos(math.pi * self.control_start_fraction))
+        return math.inf if share == 0.0 else self.start_height * (1.0 / share - 1.0)
 
     @property
     def predicted_touchdown_time(self) -> float:
