@@ -97,6 +97,24 @@ def _gain_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _landing_arguments(parser: argparse.ArgumentParser, h: float) -> None:
+    """The unknown ground (``--h``) and the landing controller of one landing."""
+    parser.add_argument(
+        "--h",
+        type=float,
+        default=h,
+        help="actual minus predicted ground level, > 0: early touchdown; in (-0.1, 0.1]: the "
+        "sole starts 0.10 m above the ground, and a larger h would land it before landing "
+        "control starts [m]",
+    )
+    parser.add_argument(
+        "--controller",
+        choices=sorted(CONTROLLERS),
+        default="pi",
+        help="landing controller: " + ", ".join(sorted(CONTROLLERS)),
+    )
+
+
 def _foot_arguments(parser: argparse.ArgumentParser) -> None:
     f = parser.add_argument_group("foot")
     f.add_argument("--mass", type=float, default=FootParams.mass, help="sole mass m [kg]")
@@ -371,20 +389,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_analyze)
 
     p = sub.add_parser("land", help="simulate one landing of the 1-DOF model")
-    p.add_argument(
-        "--h",
-        type=float,
-        default=0.02,
-        help="actual minus predicted ground level, > 0: early touchdown; in (-0.1, 0.1]: the "
-        "sole starts 0.10 m above the ground, and a larger h would land it before landing "
-        "control starts [m]",
-    )
-    p.add_argument(
-        "--controller",
-        choices=sorted(CONTROLLERS),
-        default="pi",
-        help="landing controller: " + ", ".join(sorted(CONTROLLERS)),
-    )
+    _landing_arguments(p, h=0.02)
     _gain_arguments(p)
     _foot_arguments(p)
     p.add_argument(
@@ -413,20 +418,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="MuJoCo foot: 2d (the paper's two-arm foot), 3d (four sprung toes, the biped's) or "
         "rigid (no foot spring)",
     )
-    p.add_argument(
-        "--h",
-        type=float,
-        default=0.01,
-        help="actual minus predicted ground level, > 0: early touchdown; in (-0.1, 0.1]: the "
-        "sole starts 0.10 m above the ground, and a larger h would land it before landing "
-        "control starts [m]",
-    )
-    p.add_argument(
-        "--controller",
-        choices=sorted(CONTROLLERS),
-        default="pi",
-        help="landing controller: " + ", ".join(sorted(CONTROLLERS)),
-    )
+    _landing_arguments(p, h=0.01)
     _gain_arguments(p)
     p.add_argument(
         "--ground-stiffness", type=float, default=DEFAULT_GROUND.stiffness, help="K_g [N/m]"
