@@ -190,19 +190,19 @@ class WalkResult(_Figures):
     sim_time_s: float
     wall_time_s: float
     zmp_error_rms_m: float | None  # spring ZMP vs MuJoCo CoP, single support, pelvis frame
-    max_tilt_deg: float
-    base_position_error_m: float  # RMS
+    max_tilt_deg: float | None  # None: not scored (run_walk's score=False)
+    base_position_error_m: float | None  # RMS; None: not scored
     turned_rad: float  # total yaw turned (unwrapped) [rad]
     diverged: bool
     crossed: bool  # past the terrain's goal (flat: walked the whole time) without falling
     landing: str  # landing mode
     feet: str  # pcfs or rigid
-    landings: int  # touchdowns of a swing foot (from MuJoCo's contacts)
+    landings: int | None  # touchdowns of a swing foot (from MuJoCo's contacts); None: not scored
     peak_impact_N: float | None  # max ground force within IMPACT_WINDOW of a touchdown
     max_landing_height_error_m: float | None  # felt against true ground, worst landing
     mean_force_convergence_s: float | None  # touchdown to |F - F_r| < tolerance, mean
     waited_s: float  # total time the plan waited for landings
-    unsensed_contact_time_s: float  # over UNSENSED_FORCE through non-toe contacts [s]
+    unsensed_contact_time_s: float | None  # over UNSENSED_FORCE through non-toe contacts [s]
     log: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
     landing_log: list[dict[str, object]] = field(default_factory=list, repr=False)
 
@@ -225,6 +225,7 @@ def run_walk(
     noise: float = 0.0,
     seed: int = 0,
     stop_at_goal: bool = True,
+    score: bool = True,
 ) -> WalkResult:
     """Stand ``stand_time`` seconds, then walk on ``command`` until ``duration``.
 
@@ -250,6 +251,10 @@ def run_walk(
         noise: Sensor noise scale (0: exact sensors; 1: :class:`biped.sensing.SensorNoise`).
         seed: Seed of the sensor noise.
         stop_at_goal: End the episode once the base is past the terrain's goal.
+        score: Score the walk against MuJoCo's truth (its contact forces, the log, the
+            landings). False: the outcome only (fell and when, diverged, crossed,
+            distance, steps, turn, waits), the same walk; the scoring figures are None
+            and the log empty (a campaign that needs only the outcome runs faster).
     """
     command = WalkCommand() if command is None else command
     gait = GaitParams() if gait is None else gait
@@ -293,7 +298,7 @@ def run_walk(
         "base_x",
         "base_y",
     )
-    log = {k: np.full(n_steps, np.nan) for k in keys}
+    log = {k: np.full(n_steps if score else 0, np.nan) for k in keys}
     fell, fall_time, diverged, walking = False, None, False, False
     yaw, last_yaw = 0.0, quat_yaw(sim.data.qpos[3:7])
     stage = {"physics": 0.0, "estimation": 0.0, "scoring": 0.0}
@@ -322,28 +327,15 @@ def run_walk(
         t3 = time.perf_counter()
         t = sim.time
         base = sim.truth.base_position(sim.data)
-        base_err.append(float(np.linalg.norm(estimate.p_world_base - base)))
-        tilts.append(sim.truth.tilt_deg(sim.data))
-        contacts = sim.truth.contacts(sim.data)
-        cop = contacts.cop()
-        log["t"][k] = t
-        log["base_x"][k], log["base_y"][k] = base[:2]
-        log["com_x"][k], log["com_y"][k] = estimate.p_world_com[:2]
-        if walking:
-            plan = walker.targets
-            log["plan_zmp_x"][k], log["plan_zmp_y"][k] = plan.p_world_ZMP[:2]
-            log["plan_com_x"][k], log["plan_com_y"][k] = plan.p_world_CoM[:2]
-        if cop is not None and estimate.zmp is not None:
-            log["zmp_x"][k], log["zmp_y"][k] = estimate.zmp[:2]
-            log["cop_x"][k], log["cop_y"][k] = cop[:2]
-            if walking and walker.targets.support != "both":
-                # Relative to the pelvis (estimated vs true): odometry drift left out.
-                relative_est = estimate.zmp[:2] - estimate.p_world_base[:2]
-                relative_true = cop[:2] - base[:2]
-                zmp_err.append(float(np.linalg.norm(relative_est - relative_true)))
-        impacts.update(t, contacts, walker.landings)
-        if contacts.unsensed_force() > UNSENSED_FORCE:
-            unsensed += dt
+        if not score:
+            contacts = None  # sim.truth.fallen reads only which geoms touch
+        else:
+            figures = (log, base_err, tilts, zmp_err)
+            contacts, on_unsensed = _score_step(
+                k, sim, estimate, walker, walking, base, figures, impacts
+            )
+            if on_unsensed:
+                unsensed += dt
         if sim.diverged():
             diverged, fell, fall_time = True, True, t
             break
@@ -364,7 +356,7 @@ def run_walk(
     zmp, base = np.array(zmp_err), np.array(base_err)
     if goal_x is None:
         crossed = not fell
-    scored = impacts.finish(walker.landings)
+    scored = impacts.finish(walker.landings) if score else dict.fromkeys(_SCORED)
     return WalkResult(
         fell=fell,
         fall_time_s=fall_time,
@@ -373,8 +365,8 @@ def run_walk(
         sim_time_s=sim.time,
         wall_time_s=wall,
         zmp_error_rms_m=float(np.sqrt(np.mean(zmp**2))) if zmp.size else None,
-        max_tilt_deg=float(max(tilts)),
-        base_position_error_m=float(np.sqrt(np.mean(base**2))),
+        max_tilt_deg=float(max(tilts)) if tilts else None,
+        base_position_error_m=float(np.sqrt(np.mean(base**2))) if base.size else None,
         turned_rad=float(yaw),
         diverged=diverged,
         crossed=bool(crossed and not fell),
@@ -385,10 +377,64 @@ def run_walk(
         max_landing_height_error_m=scored["max_landing_height_error_m"],
         mean_force_convergence_s=scored["mean_force_convergence_s"],
         waited_s=float(sum(r.waited for r in walker.landings)),
-        unsensed_contact_time_s=unsensed,
+        unsensed_contact_time_s=unsensed if score else None,
         log=log,
-        landing_log=scored["rows"],
+        landing_log=scored["rows"] or [],
     )
+
+
+#: The keys of :meth:`_ImpactMonitor.finish`.
+_SCORED = (
+    "rows",
+    "landings",
+    "peak_impact_N",
+    "max_landing_height_error_m",
+    "mean_force_convergence_s",
+)
+
+
+def _score_step(
+    k: int,
+    sim: BipedSim,
+    estimate,
+    walker: WalkingController,
+    walking: bool,
+    base: np.ndarray,
+    figures: tuple,
+    impacts: _ImpactMonitor,
+) -> tuple[GroundContacts, bool]:
+    """Score control step ``k`` of :func:`run_walk` against MuJoCo.
+
+    Fills row ``k`` of the log and the per-step lists of ``figures`` (log, base errors,
+    tilts, ZMP errors), folds the contacts into the impact monitor.
+
+    Returns:
+        This instant's ground contacts, and whether over :data:`UNSENSED_FORCE` went
+        through non-toe contacts.
+    """
+    log, base_err, tilts, zmp_err = figures
+    t = sim.time
+    base_err.append(float(np.linalg.norm(estimate.p_world_base - base)))
+    tilts.append(sim.truth.tilt_deg(sim.data))
+    contacts = sim.truth.contacts(sim.data)
+    cop = contacts.cop()
+    log["t"][k] = t
+    log["base_x"][k], log["base_y"][k] = base[:2]
+    log["com_x"][k], log["com_y"][k] = estimate.p_world_com[:2]
+    if walking:
+        plan = walker.targets
+        log["plan_zmp_x"][k], log["plan_zmp_y"][k] = plan.p_world_ZMP[:2]
+        log["plan_com_x"][k], log["plan_com_y"][k] = plan.p_world_CoM[:2]
+    if cop is not None and estimate.zmp is not None:
+        log["zmp_x"][k], log["zmp_y"][k] = estimate.zmp[:2]
+        log["cop_x"][k], log["cop_y"][k] = cop[:2]
+        if walking and walker.targets.support != "both":
+            # Relative to the pelvis (estimated vs true): odometry drift left out.
+            relative_est = estimate.zmp[:2] - estimate.p_world_base[:2]
+            relative_true = cop[:2] - base[:2]
+            zmp_err.append(float(np.linalg.norm(relative_est - relative_true)))
+    impacts.update(t, contacts, walker.landings)
+    return contacts, contacts.unsensed_force() > UNSENSED_FORCE
 
 
 class _ImpactMonitor:

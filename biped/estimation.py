@@ -18,14 +18,16 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
 from biped.g1 import FOOT_SIDES, JOINT_NAMES, TOES, PcfsFootParams
-from biped.kinematics import load_placo_robot, placo_frame, set_placo_state
+from biped.kinematics import PlacoState, load_placo_robot, placo_frame
 from pcfs.errors import InvalidParameterError, check_non_negative, check_positive
 from pcfs.landing import LowPassFilter
-from pcfs.zmp import center_of_pressure, combined_zmp, contact_loads
+from pcfs.zmp import CopEstimate
 from walking.state import RobotEstimate, Snapshot
 
 __all__ = ["RobotEstimate", "StateEstimator"]
@@ -36,19 +38,72 @@ def _robust_mean(steps: NDArray, weights: NDArray, tolerance: float) -> NDArray:
 
     The median is taken per axis; rows farther than ``tolerance`` (Euclidean) from it are
     left out (all are kept if that would leave none).
+
+    On plain floats (a few toes: NumPy's call overhead was most of its cost), in the order
+    of operations of the NumPy formulation, so that it gives the same bits:
+    ``np.average(steps[keep], axis=0, weights=weights[keep])`` sums each column row by row
+    and the weights pairwise (NumPy's pairwise sum, which differs from a running sum from
+    eight terms on); the per-axis median is ``_weighted_median``'s.
     """
-    median = np.array([_weighted_median(steps[:, k], weights) for k in range(steps.shape[1])])
-    keep = np.linalg.norm(steps - median, axis=1) <= tolerance
-    if not keep.any():
-        keep[:] = True
-    return np.average(steps[keep], axis=0, weights=weights[keep])
+    rows = steps.tolist()
+    w = weights.tolist()
+    median = [_weighted_median([r[k] for r in rows], w) for k in range(3)]
+    mx, my, mz = median
+    keep = [
+        math.sqrt((x - mx) * (x - mx) + (y - my) * (y - my) + (z - mz) * (z - mz)) <= tolerance
+        for x, y, z in rows
+    ]
+    if not any(keep):
+        keep = [True] * len(rows)
+    kept = [(r, wi) for r, wi, k in zip(rows, w, keep, strict=True) if k]
+    scale = _numpy_sum([wi for _, wi in kept])
+    (x0, y0, z0), w0 = kept[0]
+    sx, sy, sz = x0 * w0, y0 * w0, z0 * w0
+    for (x, y, z), wi in kept[1:]:
+        sx += x * wi
+        sy += y * wi
+        sz += z * wi
+    return np.array([sx / scale, sy / scale, sz / scale])
 
 
-def _weighted_median(values: NDArray, weights: NDArray) -> float:
-    """The value at half the total weight (the lower one on a tie)."""
-    order = np.argsort(values)
-    cumulative = np.cumsum(weights[order])
-    return float(values[order][np.searchsorted(cumulative, 0.5 * cumulative[-1])])
+def _numpy_sum(values: list[float]) -> float:
+    """``np.sum`` of a 1-D float64 array of at most 15 values, bit for bit.
+
+    NumPy sums fewer than eight values one after the other, and from eight on in eight
+    running partial sums combined pairwise.
+    """
+    n = len(values)
+    if n < 8:
+        total = 0.0
+        for v in values:
+            total += v
+        return total
+    if n >= 16:
+        return float(np.sum(values))
+    r = values[:8]
+    total = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    for v in values[8:]:
+        total += v
+    return total
+
+
+def _weighted_median(values: list[float], weights: list[float]) -> float:
+    """The value at half the total weight (the lower one on a tie).
+
+    ``values[order][searchsorted(cumsum(weights[order]), half the total)]``, ``order``
+    sorting the values (stably).
+    """
+    order = sorted(range(len(values)), key=values.__getitem__)
+    cumulative = []
+    total = 0.0
+    for i in order:
+        total += weights[i]
+        cumulative.append(total)
+    half = 0.5 * total
+    for i, c in zip(order, cumulative, strict=True):
+        if c >= half:
+            return values[i]
+    return values[order[-1]]  # a NaN weight: searchsorted's end, clipped
 
 
 class StateEstimator:
@@ -104,9 +159,17 @@ class StateEstimator:
         self.hold_foot = hold_foot
         cutoff = check_positive("com_velocity_cutoff [rad/s]", com_velocity_cutoff)
         self.robot = load_placo_robot(foot)
+        self._kinematics = PlacoState(self.robot, JOINT_NAMES)
+        self._foot_frames = {side: f"{side}_foot" for side in FOOT_SIDES}
+        self._toe_frames = [f"{side}_toe_{toe}" for side in FOOT_SIDES for toe in TOES]
+        for name in (*self._foot_frames.values(), *self._toe_frames):
+            placo_frame(self.robot, name)  # raises if the URDF lacks it
+        self._down = np.array([0.0, 0.0, foot.toe_radius])
+        self._preload = foot.toe_mass * 9.81  # a toe's weight below its spring [N]
+        check_positive("toe stiffness [N/m]", foot.toe_stiffness)
         self._velocity = LowPassFilter(cutoff, dt, np.zeros(3))
         self._anchored = self._no_anchors()
-        self._last_relative: dict[str, NDArray] | None = None
+        self._last_relative: NDArray | None = None  # (side, toe, 3) [m]
         self._p_base = np.zeros(3)
         self._last_com: NDArray | None = None
         self._last_feet: dict[str, NDArray] | None = None  # feet frames relative to the base
@@ -125,67 +188,56 @@ class StateEstimator:
         return self.update(snapshot)
 
     @staticmethod
-    def _no_anchors() -> dict[str, NDArray]:
-        return {side: np.zeros(len(TOES), dtype=bool) for side in FOOT_SIDES}
+    def _no_anchors() -> NDArray:
+        return np.zeros((len(FOOT_SIDES), len(TOES)), dtype=bool)  # (side, toe)
 
-    def _relative_contacts(self, snapshot: Snapshot) -> dict[str, NDArray]:
+    def _relative_contacts(self, snapshot: Snapshot) -> NDArray:
         """Toe sphere centres relative to the base origin, world axes, compression included.
 
-        Also keeps the feet frames relative to the base (``self._relative_feet``).
+        Returns:
+            ``(side, toe, 3)`` [m] (``FOOT_SIDES`` × ``TOES``). Also keeps the feet frames
+            relative to the base (``self._relative_feet``).
         """
-        set_placo_state(self.robot, np.zeros(3), snapshot.orientation, snapshot.joints(JOINT_NAMES))
-        self._relative_feet = {side: placo_frame(self.robot, f"{side}_foot") for side in FOOT_SIDES}
-        out = {}
-        for i, side in enumerate(FOOT_SIDES):
-            points = []
-            for j, toe in enumerate(TOES):
-                frame = placo_frame(self.robot, f"{side}_toe_{toe}")
-                # A compressed toe (d > 0) has slid up the foot by d from its rest frame; the
-                # point kept is the centre of its contact sphere, whose height over the
-                # ground does not change as the foot tilts and the sphere rolls.
-                d = snapshot.toe_displacements[i, j] + self.foot.toe_radius
-                points.append(frame[:3, 3] + frame[:3, 2] * d)
-            out[side] = np.array(points)
-        return out
+        self._kinematics.set_state(snapshot.orientation, snapshot.joint_positions)
+        robot = self.robot
+        self._relative_feet = {
+            side: np.asarray(robot.get_T_world_frame(name))
+            for side, name in self._foot_frames.items()
+        }
+        frames = np.array([robot.get_T_world_frame(name) for name in self._toe_frames])
+        frames = frames.reshape(len(FOOT_SIDES), len(TOES), 4, 4)
+        # A compressed toe (d > 0) has slid up the foot by d from its rest frame; the point
+        # kept is the centre of its contact sphere, whose height over the ground does not
+        # change as the foot tilts and the sphere rolls.
+        d = snapshot.toe_displacements + self.foot.toe_radius
+        return frames[:, :, :3, 3] + frames[:, :, :3, 2] * d[:, :, None]
 
     def update(self, snapshot: Snapshot) -> RobotEstimate:
         """Fold in one snapshot; returns the new estimate."""
         relative = self._relative_contacts(snapshot)
-        preload = self.foot.toe_mass * 9.81
-        loads = {
-            side: contact_loads(
-                snapshot.toe_displacements[i],
-                self.foot.toe_stiffness,
-                preload,
-                snapshot.toe_rates[i],
-                self.foot.toe_damping,
-            )
-            for i, side in enumerate(FOOT_SIDES)
-        }
+        # The toes' loads, (side, toe) [N]: pcfs.zmp.contact_loads's arithmetic, inline.
+        foot = self.foot
+        loads = foot.toe_stiffness * snapshot.toe_displacements + self._preload
+        loads = np.maximum(loads + foot.toe_damping * snapshot.toe_rates, 0.0)
+        if not np.isfinite(loads).all():
+            raise InvalidParameterError("contact forces [N]", loads, "finite and >= 0")
         # The ground's unloaded surface under each toe, relative to the base: the contact
         # point raised by the ground's give under the toe's load.
-        for side in FOOT_SIDES:
-            relative[side][:, 2] += self.ground_compliance * np.maximum(loads[side], 0.0)
-        steps, weights = [], []
+        relative[:, :, 2] += self.ground_compliance * np.maximum(loads, 0.0)
+        anchored = self._anchored
         last = self._last_relative
-        for side in FOOT_SIDES:
-            anchored = self._anchored[side]
-            for j in range(len(TOES)):
-                load = loads[side][j]
-                if anchored[j] and load < self.toe_load_off:
-                    anchored[j] = False
-                elif anchored[j] and last is not None:
-                    # An anchored toe stands still: the base moved by minus its motion
-                    # relative to the base.
-                    steps.append(last[side][j] - relative[side][j])
-                    weights.append(max(load, 1e-3))
-                elif not anchored[j] and load >= self.toe_load_on:
-                    anchored[j] = True  # from the next update on
-        if steps:
-            self._p_base = self._p_base + _robust_mean(
-                np.array(steps), np.array(weights), self.slip_tolerance
-            )
-            self._held_side = max(FOOT_SIDES, key=lambda side: float(np.sum(loads[side])))
+        # Per toe: an anchored one under toe_load_off loses its anchor; an anchored one
+        # stands still, and the base moved by minus its motion relative to the base; one
+        # not anchored at toe_load_on or more is anchored from the next update on.
+        lost = anchored & (loads < self.toe_load_off)
+        still = anchored & ~lost
+        self._anchored = (anchored & ~lost) | (~anchored & (loads >= self.toe_load_on))
+        if last is not None and still.any():
+            steps = last[still] - relative[still]  # (side, toe) order
+            weights = np.maximum(loads[still], 1e-3)
+            self._p_base = self._p_base + _robust_mean(steps, weights, self.slip_tolerance)
+            left, right = (_numpy_sum(row) for row in loads.tolist())
+            self._held_side = FOOT_SIDES[1] if right > left else FOOT_SIDES[0]  # max()'s
         elif self.hold_foot and self._held_side is not None and self._last_feet is not None:
             # No toe anchored: the foot that bore last stands still instead of the base.
             side = self._held_side
@@ -201,18 +253,18 @@ class StateEstimator:
             self._velocity.update((com - self._last_com) / self.dt)
         self._last_com = com
         # Contact points on the unloaded ground: under the sphere centres by one radius.
-        down = np.array([0.0, 0.0, self.foot.toe_radius])
-        contacts = {side: relative[side] + p_base - down for side in FOOT_SIDES}
+        points = relative + p_base - self._down
+        contacts = dict(zip(FOOT_SIDES, points, strict=True))
         feet_poses = {}
         for side in FOOT_SIDES:
             pose = self._relative_feet[side].copy()
             pose[:3, 3] += p_base
             feet_poses[side] = pose
         feet = {
-            side: center_of_pressure(contacts[side], loads[side], self.min_load / 4)
-            for side in FOOT_SIDES
+            side: _center_of_pressure(contacts[side], loads[i], self.min_load / 4)
+            for i, side in enumerate(FOOT_SIDES)
         }
-        zmp = combined_zmp(feet.values(), self.min_load)
+        zmp = _center_of_pressure(points.reshape(-1, 3), loads.reshape(-1), self.min_load)
         self.estimate = RobotEstimate(
             time=snapshot.time,
             p_world_base=p_base.copy(),
@@ -225,3 +277,15 @@ class StateEstimator:
             T_world_feet=feet_poses,
         )
         return self.estimate
+
+
+def _center_of_pressure(points: NDArray, forces: NDArray, min_load: float) -> CopEstimate:
+    """:func:`pcfs.zmp.center_of_pressure` of ``(n, 3)`` points and their ``(n,)`` loads.
+
+    The same arithmetic, without its checks of the inputs (the loads here are finite and
+    non-negative by construction, checked once an update).
+    """
+    load = float(forces.sum())
+    if load < min_load or load <= 0.0:
+        return CopEstimate(None, load, points, forces)
+    return CopEstimate((forces[:, None] * points).sum(axis=0) / load, load, points, forces)

@@ -18,7 +18,7 @@ from biped.errors import FrameNotFoundError
 from biped.g1 import JOINT_NAMES, PcfsFootParams, pcfs_urdf
 from walking.wbc import set_placo_state as walking_set_placo_state
 
-__all__ = ["kinematic_urdf", "load_placo_robot", "placo_frame", "set_placo_state"]
+__all__ = ["PlacoState", "kinematic_urdf", "load_placo_robot", "placo_frame", "set_placo_state"]
 
 
 def load_placo_robot(params: PcfsFootParams = PcfsFootParams()) -> placo.HumanoidRobot:
@@ -76,3 +76,41 @@ def set_placo_state(
     The base quaternion is in MuJoCo's order (wxyz) (:func:`walking.wbc.set_placo_state`).
     """
     walking_set_placo_state(robot, p_world_base, quat_world_base_wxyz, joints, JOINT_NAMES)
+
+
+class PlacoState:
+    """Sets a placo robot's state from arrays: what :func:`set_placo_state` does, faster.
+
+    The joints' positions in placo's configuration vector are looked up once, so that a
+    state is one write of the vector (not one ``set_joint`` by name a joint, with a dict of
+    the angles built for it). The same state, bit for bit.
+
+    Args:
+        robot: The placo robot.
+        joint_names: The joints, in the order of the angles :meth:`set_state` is given.
+    """
+
+    def __init__(self, robot: placo.HumanoidRobot, joint_names: tuple[str, ...]) -> None:
+        self.robot = robot
+        self._offsets = np.array([robot.get_joint_offset(name) for name in joint_names])
+
+    def set_state(
+        self,
+        quat_world_base_wxyz: NDArray[np.float64],
+        joint_positions: NDArray[np.float64],
+        p_world_base: NDArray[np.float64] | None = None,
+    ) -> None:
+        """Set the floating base and the joint angles, then update the kinematics.
+
+        Args:
+            quat_world_base_wxyz: Base orientation, MuJoCo's order (wxyz).
+            joint_positions: The angles of ``joint_names`` [rad].
+            p_world_base: Base position [m] (default: the origin).
+        """
+        w, x, y, z = quat_world_base_wxyz
+        q = np.asarray(self.robot.state.q).copy()
+        q[:3] = 0.0 if p_world_base is None else p_world_base
+        q[3:7] = [x, y, z, w]  # Pinocchio: xyzw
+        q[self._offsets] = joint_positions
+        self.robot.state.q = q
+        self.robot.update_kinematics()

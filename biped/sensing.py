@@ -77,19 +77,33 @@ class SensorReader:
         self._toe_rate = np.array([model.sensor(f"{n}_vel").adr[0] for n in toes])
         self._gyro, self._acc = span("imu_gyro"), span("imu_accelerometer")
         self._quat = span("imu_orientation")
+        # Every reading in one gather (one copy of the sensor data), split into views.
+        parts = [
+            self._q,
+            self._dq,
+            np.arange(self._gyro.start, self._gyro.stop),
+            np.arange(self._acc.start, self._acc.stop),
+            np.arange(self._quat.start, self._quat.stop),
+            self._toe,
+            self._toe_rate,
+        ]
+        self._all = np.concatenate(parts)
+        ends = np.cumsum([len(part) for part in parts]).tolist()
+        self._parts = [slice(a, b) for a, b in zip([0, *ends[:-1]], ends, strict=True)]
 
     def read(self, data: mujoco.MjData) -> Snapshot:
         """The snapshot of the current sensor data (with noise, if any)."""
-        s = data.sensordata
+        values = data.sensordata[self._all]
+        q, dq, gyro, acc, quat, toe, toe_rate = (values[part] for part in self._parts)
         snapshot = Snapshot(
             time=float(data.time),
-            joint_positions=s[self._q].copy(),
-            joint_velocities=s[self._dq].copy(),
-            gyro=s[self._gyro].copy(),
-            accelerometer=s[self._acc].copy(),
-            orientation=s[self._quat].copy(),
-            toe_displacements=s[self._toe].reshape(2, 4).copy(),
-            toe_rates=s[self._toe_rate].reshape(2, 4).copy(),
+            joint_positions=q,
+            joint_velocities=dq,
+            gyro=gyro,
+            accelerometer=acc,
+            orientation=quat,
+            toe_displacements=toe.reshape(2, 4),
+            toe_rates=toe_rate.reshape(2, 4),
         )
         if self.noise is not None:
             self._add_noise(snapshot)

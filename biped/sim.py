@@ -12,7 +12,6 @@ from biped.errors import BipedError
 from biped.model import BipedModelParams, compile_scene
 from biped.sensing import SensorNoise, SensorReader, Snapshot
 from biped.truth import GroundTruth
-from pcfs.mujoco_foot import warning_counts
 
 __all__ = ["BipedSim", "Push"]
 
@@ -92,10 +91,10 @@ class BipedSim:
     def set_servo_scale(self, scale: NDArray) -> None:
         """Scale each servo's stiffness and damping (``JOINT_NAMES`` order; 1: nominal)."""
         scale = np.asarray(scale, dtype=float)
+        if np.array_equal(scale, self._scale):
+            return  # the scale in force (checked when it was set)
         if scale.shape != self._scale.shape or not np.all((scale > 0) & np.isfinite(scale)):
             raise BipedError(f"servo scale must be {self._scale.shape[0]} values > 0")
-        if np.array_equal(scale, self._scale):
-            return
         self._scale = scale.copy()
         m = self.model
         m.actuator_gainprm[:, 0] = self._kp * scale
@@ -105,6 +104,11 @@ class BipedSim:
     def step(self, targets: NDArray, n: int = 1) -> Snapshot:
         """Hold the joint targets for ``n`` physics steps; return the snapshot after them."""
         self.data.ctrl[:] = targets
+        if not self.pushes:
+            # No force on the pelvis: the n steps in one call (nothing changes between them).
+            self.data.xfrc_applied[self._pelvis, :3] = 0.0
+            mujoco.mj_step(self.model, self.data, nstep=n)
+            return self.reader.read(self.data)
         for _ in range(n):
             force = np.zeros(3)
             for push in self.pushes:
@@ -114,5 +118,5 @@ class BipedSim:
         return self.reader.read(self.data)
 
     def diverged(self) -> bool:
-        """Non-finite state or a MuJoCo warning."""
-        return (not np.all(np.isfinite(self.data.qpos))) or bool(warning_counts(self.data))
+        """Non-finite state or a MuJoCo warning (:func:`pcfs.mujoco_foot.warning_counts`)."""
+        return (not np.isfinite(self.data.qpos).all()) or bool(self.data.warning.number.any())

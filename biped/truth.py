@@ -44,12 +44,13 @@ class GroundContacts:
         """
         force = {side: 0.0 for side in FOOT_SIDES}
         moment = {side: 0.0 for side in FOOT_SIDES}
-        for toe, position, f in zip(self.toes, self.positions, self.forces, strict=True):
+        heights, forces_z = self.positions[:, 2].tolist(), self.forces[:, 2].tolist()
+        for toe, z, f in zip(self.toes, heights, forces_z, strict=True):
             if toe is None:
                 continue
-            fz = abs(float(f[2]))
+            fz = abs(f)
             force[toe[0]] += fz
-            moment[toe[0]] += fz * float(position[2])
+            moment[toe[0]] += fz * z
         return {
             side: (force[side], moment[side] / force[side] if force[side] > 1e-6 else None)
             for side in FOOT_SIDES
@@ -63,8 +64,8 @@ class GroundContacts:
         """
         return float(
             sum(
-                abs(float(f[2]))
-                for toe, f in zip(self.toes, self.forces, strict=True)
+                abs(f)
+                for toe, f in zip(self.toes, self.forces[:, 2].tolist(), strict=True)
                 if toe is None
             )
         )
@@ -110,6 +111,10 @@ class GroundContacts:
         return out
 
 
+def _no_contacts() -> GroundContacts:
+    return GroundContacts(np.zeros((0, 3)), np.zeros((0, 3)), (), False, np.zeros((0, 3)))
+
+
 class GroundTruth:
     """Reads the true base pose, the contact forces and falls from a MuJoCo model/data."""
 
@@ -135,6 +140,10 @@ class GroundTruth:
         }
         self._pelvis = model.body("pelvis").id
         self._wrench = np.zeros(6)
+        self._is_floor = np.zeros(model.ngeom, dtype=bool)
+        self._is_floor[list(self._floor)] = True
+        self._is_feet = np.zeros(model.ngeom, dtype=bool)
+        self._is_feet[list(self._feet)] = True
 
     def base_position(self, data: mujoco.MjData) -> NDArray:
         """True pelvis position [m]."""
@@ -146,29 +155,44 @@ class GroundTruth:
         return math.degrees(math.acos(max(-1.0, min(1.0, zz))))
 
     def contacts(self, data: mujoco.MjData) -> GroundContacts:
-        """The robot's ground contacts now: one pass over MuJoCo's contacts."""
-        positions, forces, normals, toes, other = [], [], [], [], False
-        for i in range(data.ncon):
-            c = data.contact[i]
-            g1, g2 = int(c.geom1), int(c.geom2)
-            if g1 in self._floor:
+        """The robot's ground contacts now: one pass over MuJoCo's contacts.
+
+        On plain floats (a few contacts: NumPy's call overhead was most of the cost); the
+        force in world axes is ``frame.T @ wrench[:3]`` summed in NumPy's order.
+        """
+        n = data.ncon
+        if n == 0:
+            return _no_contacts()
+        con = data.contact
+        floor, feet, model, wrench = self._floor, self._feet, self.model, self._wrench
+        frames = con.frame.tolist()
+        rows, forces, normals, toes, other = [], [], [], [], False
+        for i, (g1, g2) in enumerate(con.geom.tolist()):
+            if g1 in floor:
                 robot, sign = g2, 1.0
-            elif g2 in self._floor:
+            elif g2 in floor:
                 robot, sign = g1, -1.0
             else:
                 continue
-            if robot not in self._feet:
+            if robot not in feet:
                 other = True
-            mujoco.mj_contactForce(self.model, data, i, self._wrench)
-            frame = np.asarray(c.frame).reshape(3, 3)
-            positions.append(np.array(c.pos))
-            forces.append(sign * (frame.T @ self._wrench[:3]))
-            normals.append(sign * frame[0])  # MuJoCo's normal points from geom1 to geom2
+            mujoco.mj_contactForce(model, data, i, wrench)
+            w0, w1, w2 = wrench[:3].tolist()
+            f = frames[i]  # row-major 3x3: row 0 the normal (MuJoCo's, geom1 to geom2)
+            forces.append(
+                [
+                    sign * (f[0] * w0 + f[3] * w1 + f[6] * w2),
+                    sign * (f[1] * w0 + f[4] * w1 + f[7] * w2),
+                    sign * (f[2] * w0 + f[5] * w1 + f[8] * w2),
+                ]
+            )
+            normals.append([sign * f[0], sign * f[1], sign * f[2]])
+            rows.append(i)
             toes.append(self._toe_index.get(robot))
-        if not positions:
-            return GroundContacts(np.zeros((0, 3)), np.zeros((0, 3)), (), other, np.zeros((0, 3)))
+        if not rows:
+            return _no_contacts()
         return GroundContacts(
-            np.array(positions), np.array(forces), tuple(toes), other, np.array(normals)
+            con.pos[rows], np.array(forces), tuple(toes), other, np.array(normals)
         )
 
     def fallen(
@@ -184,4 +208,18 @@ class GroundTruth:
         """
         if data.qpos[2] < min_height or self.tilt_deg(data) > max_tilt_deg:
             return True
-        return (self.contacts(data) if contacts is None else contacts).touches_above_shanks
+        if contacts is not None:
+            return contacts.touches_above_shanks
+        return self.touches_above_shanks(data)
+
+    def touches_above_shanks(self, data: mujoco.MjData) -> bool:
+        """A geom of the robot other than a foot's or a shank's touches the ground.
+
+        :attr:`GroundContacts.touches_above_shanks` of :meth:`contacts`, without the forces.
+        """
+        if data.ncon == 0:
+            return False
+        geoms = data.contact.geom
+        on_floor = self._is_floor[geoms]
+        robot = np.where(on_floor[:, 0], geoms[:, 1], geoms[:, 0])[on_floor.any(axis=1)]
+        return not self._is_feet[robot].all()

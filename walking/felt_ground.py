@@ -80,7 +80,12 @@ def _weighted_height(heights: NDArray, forces: NDArray, mask: NDArray) -> float 
     mask = mask & np.isfinite(heights)
     if int(mask.sum()) < 2:
         return None
-    return float(np.average(heights[mask], weights=np.maximum(forces[mask], 1e-6)))
+    return _average(heights[mask], np.maximum(forces[mask], 1e-6))
+
+
+def _average(values: NDArray, weights: NDArray) -> float:
+    """``np.average(values, weights=weights)`` of 1-D arrays, without its checks (same bits)."""
+    return float(np.multiply(values, weights).sum() / weights.sum())
 
 
 class FeltGround:
@@ -323,11 +328,9 @@ class FeltGround:
         if not loaded.any():
             return None
         forces = np.asarray(estimate.feet[side].forces, dtype=float)
-        return float(
-            np.average(
-                self.felt_toes[side][loaded] - estimate.contacts[side][loaded, 2],
-                weights=np.maximum(forces[loaded], 1e-6),
-            )
+        return _average(
+            self.felt_toes[side][loaded] - estimate.contacts[side][loaded, 2],
+            np.maximum(forces[loaded], 1e-6),
         )
 
     def _unloaded_toes(self, forces: NDArray, unloaded: NDArray) -> tuple[NDArray, NDArray]:

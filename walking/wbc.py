@@ -86,6 +86,7 @@ class WholeBodyIK:
         for name in self.masked:
             self.solver.mask_dof(name)
         self._posture = dict(posture)
+        self._offsets = np.array([robot.get_joint_offset(name) for name in self.joint_names])
 
     def reset(
         self, p_world_base: NDArray, quat_world_base: NDArray, joints: Mapping[str, float]
@@ -123,4 +124,5 @@ class WholeBodyIK:
         for _ in range(iterations):
             self.solver.solve(True)
             self.robot.update_kinematics()
-        return np.array([self.robot.get_joint(name) for name in self.joint_names])
+        # The joints' angles where placo keeps them (its get_joint, by offset).
+        return np.asarray(self.robot.state.q)[self._offsets]
