@@ -33,9 +33,11 @@ from pcfs.errors import (
 
 __all__ = [
     "COMBINE",
+    "DEFAULT_DISTANCE",
     "DEFAULT_GAP",
     "DEFAULT_RUNS",
     "DEFAULT_STAIRS",
+    "DISTANCE_RANGE",
     "GAP_RANGE",
     "MAX_HEIGHT",
     "MAX_STAIRS",
@@ -45,6 +47,7 @@ __all__ = [
     "Ramp",
     "SoftPatch",
     "Terrain",
+    "check_distance",
     "check_gap",
     "check_run",
     "check_stairs_count",
@@ -210,6 +213,27 @@ def check_run(run: float) -> float:
     if not low <= check_finite("run [m]", run) <= high:
         raise InvalidParameterError("run [m]", run, f"in [{low:g}, {high:g}]")
     return float(run)
+
+
+#: Where a terrain starts by default, ahead of the robot [m].
+DEFAULT_DISTANCE = 1.175
+#: Where a terrain (a combination's first part) may start [m]: from 0.3 m, clear of the
+#: feet the robot starts on, to 20 m (the course's 20 m plateau follows it).
+DISTANCE_RANGE = (0.3, 20.0)
+
+
+def check_distance(distance: float) -> float:
+    """``distance`` as a float, if it is where a terrain starts, in :data:`DISTANCE_RANGE`.
+
+    Raises:
+        InvalidParameterError: A distance that is not a finite number or out of the range
+            [m].
+    """
+    low, high = DISTANCE_RANGE
+    name = "terrain distance [m]"
+    if isinstance(distance, bool) or not low <= check_finite(name, distance) <= high:
+        raise InvalidParameterError(name, distance, f"in [{low:g}, {high:g}]")
+    return float(distance)
 
 
 def check_gap(gap: float) -> float:
@@ -436,7 +460,7 @@ def _combined(name: str, parts: list[tuple[Terrain, float]], gap: float) -> Terr
 def make_terrain(
     name: str,
     height: float = 0.04,
-    distance: float = 1.175,
+    distance: float = DEFAULT_DISTANCE,
     seed: int = 0,
     angle: float = math.radians(10.0),
     stiffness: float = 2.0e4,
@@ -460,7 +484,8 @@ def make_terrain(
         height: Step height, or the largest difference between neighbouring footholds, or
             the rise of a slope, or how far soft plates stand above their platform [m],
             at most :data:`MAX_HEIGHT`.
-        distance: Where the terrain starts, ahead of the robot [m].
+        distance: Where the terrain (a combination's first part) starts, ahead of the
+            robot [m], in :data:`DISTANCE_RANGE`.
         seed: Seed of the random terrains (an integer >= 0).
         angle: Slope angle [rad].
         stiffness: Soft ground K_g, per plate [N/m].
@@ -482,7 +507,7 @@ def make_terrain(
     check_non_negative("terrain height [m]", height)
     check_at_most("terrain height [m]", height, MAX_HEIGHT)
     check_seed("terrain seed", seed)
-    check_positive("terrain distance [m]", check_finite("terrain distance [m]", distance))
+    distance = check_distance(distance)
     if not 0.0 < angle < math.radians(30.0):
         raise InvalidParameterError("slope angle [deg]", math.degrees(angle), "in (0, 30)")
     check_positive("soft ground stiffness [N/m]", check_finite("stiffness", stiffness))

@@ -104,3 +104,17 @@ def fails_on_two(task: int) -> int:
     if task == 2:
         raise InvalidParameterError("thing", task, "not 2")
     return 10 * task
+
+
+def slow_on_three_episode(condition, seed, duration):
+    """Seed 3 hangs (sleeps 10 min, as an episode stuck in a loop); the rest are fake."""
+    if seed == 3:
+        time.sleep(600.0)
+    return fake_episode(condition, seed, duration)
+
+
+def sleepy_episode(condition, seed, duration):
+    """The fake episode after 0.4 s of wall-clock time (so that a worker can be killed in a
+    campaign)."""
+    time.sleep(0.4)
+    return fake_episode(condition, seed, duration)

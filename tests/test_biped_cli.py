@@ -158,6 +158,9 @@ def test_walk_json_and_log(tmp_path, capsys):
         ),
         (["walk", "--single-support", "1e6"], "argument --single-support: 1000000.0"),
         (["walk", "--noise", "1e6"], "argument --noise: 1000000.0 (must be <= 10)"),
+        (["walk", "--terrain", "step-up", "--distance", "0.2"], "argument --distance: "),
+        (["walk", "--distance", "21"], "terrain distance [m]: 21.0 (must be in [0.3, 20])"),
+        (["walk", "--distance", "nan"], "argument --distance: "),
     ],
 )
 def test_walk_bad_input(capsys, argv, fragment):
@@ -214,7 +217,7 @@ def test_log_write_failure_after_the_run_keeps_the_results(tmp_path, capsys, mon
 
 
 def test_video_write_failure_is_reported_not_raised():
-    from biped.cli import _write_video
+    from biped.cli_common import write_video
 
     class BrokenVideo:
         path = "/nowhere/out.mp4"
@@ -223,7 +226,7 @@ def test_video_write_failure_is_reported_not_raised():
             raise BrokenPipeError(32, "Broken pipe")
 
     out = {}
-    failures = _write_video(BrokenVideo(), out)
+    failures = write_video(BrokenVideo(), out)
     assert out == {} and len(failures) == 1
     assert "/nowhere/out.mp4" in failures[0] and "Broken pipe" in failures[0]
 
@@ -554,3 +557,24 @@ def test_run_progress_finishes_at_100_percent():
     failed(0.5)
     failed.close()
     assert failed.fraction == pytest.approx(0.5, abs=1e-12)
+
+
+def test_walk_distance_places_the_terrain(monkeypatch):
+    """``--distance`` is where the course given to run_walk starts (default 1.175 m, the
+    terrain's own default, which the parser states without importing it)."""
+    import biped.episodes
+    from biped.terrain import DEFAULT_DISTANCE
+    from biped.walk_cli import DEFAULT_DISTANCE as CLI_DEFAULT
+
+    seen = []
+
+    def fake_walk(*args, **kwargs):
+        seen.append(kwargs["terrain"].blocks[0].x0)
+        raise RuntimeError("stop here")
+
+    monkeypatch.setattr(biped.episodes, "run_walk", fake_walk)
+    for argv in ([], ["--distance", "2.5"], ["--distance", "0.3"]):
+        with pytest.raises(RuntimeError, match="stop here"):
+            main(["walk", "--terrain", "step-up", *argv])
+    assert CLI_DEFAULT == DEFAULT_DISTANCE
+    assert seen == [DEFAULT_DISTANCE, 2.5, 0.3]

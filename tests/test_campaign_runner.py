@@ -15,6 +15,7 @@ from campaign_doubles import (
     fake_episode,
     raising_episode,
     rows_of,
+    slow_on_three_episode,
     without_wall_clock,
 )
 
@@ -25,6 +26,7 @@ from biped.campaign import (
     run_campaign,
 )
 from biped.errors import BipedError
+from pcfs.errors import InvalidParameterError
 
 
 @pytest.fixture(scope="module")
@@ -60,7 +62,9 @@ def test_campaign_rows_summary_and_determinism(tmp_path, scheduler):
     assert all(p["only_a"] == p["only_b"] == 0 and p["mcnemar_p"] == 1.0 for p in first["paired"])
     assert on_disk["paired"] == first["paired"]
     markdown = Path(first["summary_md"]).read_text()
-    assert markdown.count("\n") == 2 + 4 + 5 + 2
+    # the conditions (2 + 4 lines), the height ladders (5 + 2 families), the pairs (5 + 2)
+    assert markdown.count("\n") == 2 + 4 + 5 + 2 + 5 + 2
+    assert "| random-steps | pi | pcfs | 0 |" in markdown  # pi's ladder
     assert "| random-steps, 4 cm | landing pi | landing off | 6 |" in markdown
 
 
@@ -104,11 +108,50 @@ def test_killed_worker_loses_and_doubles_nothing(tmp_path, scheduler):
     assert reference["conditions"] == summary["conditions"]
 
 
-def test_episode_that_always_kills_its_worker_fails_to_run(tmp_path, scheduler):
+def test_episode_that_always_kills_its_process_fails_to_run(tmp_path, scheduler):
+    """An episode whose process dies is tried in a fresh one, EPISODE_ATTEMPTS (3) times in
+    all, then counted as a runner error (not written: a resume retries it)."""
     spec = CampaignSpec(heights=(0.02,), episodes=1)
     summary = run_campaign(spec, tmp_path, episode_fn=always_dies_episode, scheduler=scheduler)
     assert summary["failed_to_run"] == 1 and summary["episodes_total"] == 0
-    assert "KilledWorker" in summary["errors"][0]["error"]
+    error = summary["errors"][0]["error"]
+    assert "EpisodeProcessDiedError" in error and "died 3 times (last: exit code 3)" in error
+
+
+def test_episode_past_its_timeout_is_a_failed_row(tmp_path, scheduler):
+    """Seed 3 hangs: killed after the 3 s limit, it is a row with outcome and cause timeout;
+    every other seed is written as without a limit, and a resume reruns nothing."""
+    spec = CampaignSpec(heights=(0.02,), episodes=6)
+    summary = run_campaign(
+        spec, tmp_path, episode_fn=slow_on_three_episode, scheduler=scheduler, episode_timeout=3.0
+    )
+    assert summary["failed_to_run"] == 0 and summary["episodes_run"] == 6
+    assert summary["episode_timeout_s"] == 3.0
+    rows = rows_of(tmp_path)
+    timed_out = [r for r in rows.values() if r["seed"] == 3]
+    assert [(r["outcome"], r["cause"], r["success"]) for r in timed_out] == [
+        ("timeout", "timeout", False)
+    ]
+    assert timed_out[0]["metrics"] == {"episode_timeout_s": 3.0}
+    assert timed_out[0]["wall_clock"]["episode_s"] >= 3.0
+    reference = run_campaign(spec, tmp_path / "ref", episode_fn=fake_episode, scheduler=scheduler)
+    expected = without_wall_clock(rows_of(tmp_path / "ref"))
+    assert {k: r for k, r in without_wall_clock(rows).items() if k[1] != 3} == {
+        k: r for k, r in expected.items() if k[1] != 3
+    }
+    assert summary["conditions"][0]["failure_causes"].get("timeout") == 1
+    assert reference["failed_to_run"] == 0
+    again = run_campaign(
+        spec, tmp_path, resume=True, episode_fn=always_dies_episode, scheduler=scheduler
+    )
+    assert again["episodes_run"] == 0
+
+
+@pytest.mark.parametrize("timeout", [0.0, -1.0, float("nan")])
+def test_bad_episode_timeout_is_refused(tmp_path, timeout):
+    with pytest.raises(InvalidParameterError, match="episode timeout"):
+        run_campaign(SPEC, tmp_path, episode_fn=fake_episode, episode_timeout=timeout)
+    assert not (tmp_path / RESULTS_FILE).exists()
 
 
 def test_resume_runs_only_missing_and_survives_a_torn_line(tmp_path, scheduler):

@@ -340,3 +340,21 @@ def test_combination_passes_run_and_count_to_the_parts_that_have_them():
     assert default_run("stairs+random-steps") is None
     assert default_run("step-up+random-steps+soft") == 0.25
     assert default_run("step-up+step-down") is None
+
+
+def test_distance_is_where_the_terrain_starts_and_is_bounded():
+    """The first part starts at ``distance``, within DISTANCE_RANGE (0.3 m to 20 m)."""
+    from biped.terrain import DEFAULT_DISTANCE, DISTANCE_RANGE, check_distance
+
+    assert DISTANCE_RANGE == (0.3, 20.0) and DEFAULT_DISTANCE == 1.175
+    assert make_terrain("step-up", 0.04).blocks[0].x0 == DEFAULT_DISTANCE
+    for distance in DISTANCE_RANGE:
+        assert make_terrain("step-up", 0.04, distance=distance).blocks[0].x0 == distance
+    first = make_terrain("step-up+stairs", 0.04, distance=2.5).blocks[0]
+    assert (first.x0, first.height) == (2.5, 0.04)
+    for bad, fragment in ((0.29, "0.29"), (20.5, "20.5"), (float("nan"), "nan"), (True, "True")):
+        with pytest.raises(InvalidParameterError, match="terrain distance") as error:
+            check_distance(bad)
+        assert fragment in str(error.value)
+    with pytest.raises(InvalidParameterError, match=r"0\.2 \(must be in \[0\.3, 20\]\)"):
+        make_terrain("random-steps", 0.04, distance=0.2)

@@ -14,8 +14,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from biped.campaign.episode import EpisodeFn, run_episode
+from biped.campaign.episode import EpisodeFn, check_episode_timeout, run_episode
 from biped.campaign.grid import FEET, LANDINGS
+from biped.campaign.ranges import parse_float_list, parse_heights, parse_seeds
 from biped.campaign.runner import ProgressBar, run_campaign
 from biped.campaign.spec import CampaignSpec
 from biped.campaign.store import RESULTS_FILE, ResultsFileError
@@ -29,6 +30,7 @@ __all__ = ["FlagError", "add_stress_parser", "cmd_stress", "main_for_tests"]
 _FLAGS = {
     "step height": "--heights",
     "episodes": "--episodes",
+    "seeds": "--seeds",
     "terrain": "--terrain",
     "landing": "--landing",
     "feet": "--feet",
@@ -44,6 +46,7 @@ _FLAGS = {
     "foot_rise_ratio": "--foot-rise-ratio",
     "single_support_duration": "--single-support",
     "workers": "--workers",
+    "episode timeout": "--episode-timeout",
 }
 
 
@@ -56,16 +59,6 @@ def _name_list(text: str) -> list[str]:
     if any(not item for item in items):
         raise argparse.ArgumentTypeError(f"empty name in {text!r}")
     return items
-
-
-def _float_list(text: str) -> list[float]:
-    out = []
-    for item in text.split(","):
-        try:
-            out.append(float(item))
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"not a number: {item.strip()!r}") from None
-    return out
 
 
 def _shown_list(values: Sequence[object]) -> str:
@@ -81,8 +74,10 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
     p = subparsers.add_parser(
         "stress",
         help="terrain stress-test campaign on dask.distributed (seeded episodes)",
-        description="Run a grid of conditions (terrain x heights x landing x feet x noise) "
-        "for seeds 0..N-1 on a dask cluster; results, summary and plot go to --out.",
+        description="Run a grid of conditions (terrain x heights x distances x landing x feet "
+        "x noise) "
+        "for the seeds of --seeds (or 0..N-1) on a dask cluster; results, summary and plot go "
+        "to --out.",
     )
     p.add_argument(
         "--terrain",
@@ -94,12 +89,25 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
     heights = [0.01, 0.02, 0.04, 0.06]
     p.add_argument(
         "--heights",
-        type=_float_list,
+        type=parse_heights,
         default=heights,
-        help=f"step heights, comma-separated [m] (default: {_shown_list(heights)})",
+        help="step heights [m], comma-separated or a ladder start:stop:step (stop included: "
+        f"0.02:0.10:0.01) (default: {_shown_list(heights)})",
     )
-    p.add_argument(
-        "--episodes", type=int, default=20, help="seeds 0..N-1 per condition (default: 20)"
+    seeds = p.add_mutually_exclusive_group()
+    seeds.add_argument(
+        "--episodes",
+        type=int,
+        metavar="N",
+        help="seeds 0..N-1 per condition, the same as --seeds 0-(N-1) (default: 20)",
+    )
+    seeds.add_argument(
+        "--seeds",
+        type=parse_seeds,
+        metavar="SEEDS",
+        help="the seeds of each condition: ranges and lists, ends included (100000-100199, "
+        "3,7,11, 1-3,9); tuning seeds are 0-99999, evaluation seeds 100000 and up (default: "
+        "0-19)",
     )
     p.add_argument(
         "--landing",
@@ -115,7 +123,7 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--noise",
-        type=_float_list,
+        type=parse_float_list,
         default=[0.0],
         help="sensor noise levels, comma-separated (default: 0)",
     )
@@ -143,6 +151,21 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
         "0.25, 0.25)",
     )
     p.add_argument("--count", type=int, help="how many stairs (default: 5)")
+    where_ = p.add_mutually_exclusive_group()
+    where_.add_argument(
+        "--distance",
+        type=float,
+        metavar="D",
+        help="where the terrain (a combined terrain's first part) starts, ahead of the robot, "
+        "in [0.3, 20] [m] (default: 1.175)",
+    )
+    where_.add_argument(
+        "--distances",
+        type=parse_heights,
+        metavar="LIST",
+        help="a grid axis of --distance values, comma-separated or a ladder start:stop:step "
+        "(1.0:1.3:0.05 sweeps the step position over a stride) [m] (default: 1.175)",
+    )
     p.add_argument(
         "--gap",
         type=float,
@@ -190,6 +213,14 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
         help="the stabilizer's CoM, comma-separated: kinematic (leg odometry) or zmp (a LIPM "
         "observer driven by the spring ZMP) (default: zmp on pcfs feet, kinematic on rigid)",
     )
+    p.add_argument(
+        "--episode-timeout",
+        type=float,
+        metavar="S",
+        help="wall-clock limit of each episode, > 0; an episode past it is stopped and "
+        "counted as failed, cause timeout [s] (default: 20 times its simulated time, at "
+        "least 60)",
+    )
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (required)")
     p.add_argument(
         "--resume",
@@ -209,7 +240,15 @@ def add_stress_parser(subparsers: Any) -> argparse.ArgumentParser:
 def _spec(args: argparse.Namespace) -> CampaignSpec:
     return CampaignSpec(
         heights=tuple(args.heights),
-        episodes=args.episodes,
+        episodes=20 if args.episodes is None else args.episodes,
+        seeds=None if args.seeds is None else tuple(args.seeds),
+        distances=(
+            (args.distance,)
+            if args.distance is not None
+            else None
+            if args.distances is None
+            else tuple(args.distances)
+        ),
         terrains=tuple(args.terrain),
         landings=tuple(args.landing),
         feet=tuple(args.feet),
@@ -227,7 +266,7 @@ def _spec(args: argparse.Namespace) -> CampaignSpec:
     )
 
 
-def _with_flag(error: PcfsError) -> str:
+def _with_flag(error: PcfsError, flags: dict[str, str] = _FLAGS) -> str:
     """``error``'s message after the flag it is about, as argparse's own errors give it.
 
     ``argument --episodes: invalid episodes: 0 (must be >= 1)``; a results file's error is
@@ -235,7 +274,7 @@ def _with_flag(error: PcfsError) -> str:
     """
     if isinstance(error, InvalidParameterError):
         name = str(error.name).split(" [")[0]
-        flag = _FLAGS.get("terrain" if name.startswith("terrain ") else name)
+        flag = flags.get("terrain" if name.startswith("terrain '") else name)
         return f"argument {flag}: {error}" if flag else str(error)
     if isinstance(error, ResultsFileError):
         return f"argument --out: {error}"
@@ -251,6 +290,8 @@ def cmd_stress(args: argparse.Namespace) -> int:
     """
     try:
         spec = _spec(args)
+        if args.episode_timeout is not None:
+            check_episode_timeout(args.episode_timeout)
         check_output_dir("--out", args.out)
         bar = ProgressBar(not args.json)
         try:
@@ -262,6 +303,7 @@ def cmd_stress(args: argparse.Namespace) -> int:
                 workers=args.workers,
                 scheduler=args.scheduler,
                 progress=bar,
+                episode_timeout=args.episode_timeout,
             )
         finally:
             bar.close()
@@ -273,7 +315,8 @@ def cmd_stress(args: argparse.Namespace) -> int:
         )
         return 130
     except PcfsError as error:
-        raise FlagError(_with_flag(error)) from error
+        distance = "--distance" if args.distance is not None else "--distances"
+        raise FlagError(_with_flag(error, {**_FLAGS, "terrain distance": distance})) from error
     if args.json:
         print(json.dumps(summary))
     else:

@@ -24,7 +24,7 @@ LANDINGS = ("pi", "pid", "compliance", "off")
 FEET = ("pcfs", "rigid")
 #: The condition fields that fix the course: conditions equal in them walk the same terrain
 #: for each seed (their controllers, feet or sensor noise differ, the ground does not).
-COURSE_FIELDS = ("terrain", "height_m", "run_m", "stairs_count", "gap_m")
+COURSE_FIELDS = ("terrain", "height_m", "run_m", "stairs_count", "gap_m", "distance_m")
 #: The landing options and gait values a condition's key leaves out: the defaults before
 #: the defaults revision (which made the stance reference, a 0.1 m/s touchdown rate, a 50 N
 #: contact force and a 0 rise ratio the defaults). A key names every other value, so a
@@ -61,6 +61,9 @@ class Condition:
     foot_rise_ratio: float | None = None  # GaitParams.foot_rise_ratio [-]
     contact_force: float | None = None  # LandingParams.contact_force [N] (off: None)
     single_support: float | None = None  # GaitParams.single_support_duration [s]
+    # Where the terrain (a combination's first part) starts [m]; None: the default
+    # (biped.terrain.DEFAULT_DISTANCE), left out of the key
+    distance: float | None = None
 
     def __post_init__(self) -> None:
         # The walking package is imported only for a default to resolve (it imports placo).
@@ -109,6 +112,8 @@ class Condition:
             key += f";com_observer={self.com_observer}"
         if self.gap is not None:
             key += f";gap_m={float(self.gap)!r}"
+        if self.distance is not None:
+            key += f";distance_m={float(self.distance)!r}"
         if self.stance_reference:
             key += ";stance_reference=true"
         if self.touchdown_rate != KEYLESS["touchdown_rate"]:
@@ -133,6 +138,7 @@ class Condition:
             "stairs_count": None if self.count is None else int(self.count),
             "com_observer": self.com_observer,
             "gap_m": None if self.gap is None else float(self.gap),
+            "distance_m": None if self.distance is None else float(self.distance),
             "stance_reference": bool(self.stance_reference),
             # null: not limited (JSON has no inf)
             "touchdown_rate_m_per_s": (
@@ -173,6 +179,7 @@ class Condition:
             count=None if row.get("stairs_count") is None else int(row["stairs_count"]),
             com_observer=str(row.get("com_observer") or "kinematic"),
             gap=None if row.get("gap_m") is None else float(row["gap_m"]),
+            distance=None if row.get("distance_m") is None else float(row["distance_m"]),
             stance_reference=bool(row.get("stance_reference", KEYLESS["stance_reference"])),
             touchdown_rate=or_default(row.get("touchdown_rate_m_per_s"), KEYLESS["touchdown_rate"]),
             foot_rise_ratio=or_default(row.get("foot_rise_ratio"), KEYLESS["foot_rise_ratio"]),
@@ -198,6 +205,7 @@ def sort_key(c: Condition) -> tuple:
         run,
         count,
         gap,
+        -1.0 if c.distance is None else c.distance,
         c.height,
         c.landing,
         c.stance_reference,

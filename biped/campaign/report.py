@@ -1,8 +1,10 @@
 """The report of a campaign: ``summary.json``, ``summary.md`` and ``success_rate.png``.
 
 ``summary.md`` holds a table of the conditions (success rate, Wilson interval, median peak
-impact, failure causes) and one of the paired comparisons; ``success_rate.png`` plots the
-success rate against the step height, a line per landing, feet and noise.
+impact, failure causes), one of the height ladders (the largest height each condition
+family crosses at least 90 % of the time) and one of the paired comparisons;
+``success_rate.png`` plots the success rate against the step height with its Wilson
+interval, a line per landing, feet and noise.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ PLOT_FILE = "success_rate.png"
 
 
 def _terrain_label(entry: Mapping[str, Any]) -> str:
-    """An entry's or a course's terrain, with its run, count and gap where given."""
+    """An entry's or a course's terrain, with its run, count, gap and distance where given."""
     label = entry["terrain"]
     if entry.get("run_m") is not None:
         label += f", run {entry['run_m']:g} m"
@@ -33,6 +35,8 @@ def _terrain_label(entry: Mapping[str, Any]) -> str:
         label += f", {entry['stairs_count']} stairs"
     if entry.get("gap_m") is not None:
         label += f", gap {entry['gap_m']:g} m"
+    if entry.get("distance_m") is not None:
+        label += f", from {entry['distance_m']:g} m"
     return label
 
 
@@ -155,8 +159,54 @@ def _paired_table(pairs: Sequence[Mapping[str, Any]]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _plot(entries: Sequence[Mapping[str, Any]], path: Path) -> Path:
-    """Success rate against step height with Wilson bars, a line per landing/feet/noise."""
+def _cm(height: float | None) -> str:
+    return "–" if height is None else f"{100 * height:g}"
+
+
+def _line_key(entry: Mapping[str, Any]) -> tuple:
+    """A plot's panel and line of a summary entry or ladder: its condition family."""
+    return (_label(entry), _landing_label(entry), entry["feet"], entry["noise"])
+
+
+def _ladder_table(ladders: Sequence[Mapping[str, Any]]) -> str:
+    """The height ladders with two heights or more, as a markdown section (or nothing)."""
+    ladders = [lad for lad in ladders if len(lad["heights"]) > 1]
+    if not ladders:
+        return ""
+    lines = [
+        "",
+        "Height ladder, per condition family: the largest height whose success rate is at "
+        "least 90 % (heights above a lower one below 90 % count too; the first such height "
+        "is beside it), and successes / episodes (95 % Wilson interval) by height [cm]:",
+        "",
+        "| terrain | landing | feet | noise | max height at 90 % [cm] | first height below "
+        "90 % [cm] | by height |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for lad in ladders:
+        by_height = "; ".join(
+            f"{_cm(p['height_m'])}: {p['successes']}/{p['episodes']} "
+            f"({100 * p['ci95_low']:.0f}–{100 * p['ci95_high']:.0f} %)"
+            for p in lad["heights"]
+        )
+        lines.append(
+            f"| {_label(lad)} | {_landing_label(lad)} | {lad['feet']} | {lad['noise']:g} "
+            f"| {_cm(lad['max_height_at_90_m'])} | {_cm(lad['first_height_below_90_m'])} "
+            f"| {by_height} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def _plot(
+    entries: Sequence[Mapping[str, Any]],
+    path: Path,
+    ladders: Sequence[Mapping[str, Any]] = (),
+) -> Path:
+    """Success rate against step height with Wilson bars, a line per condition family.
+
+    A panel per terrain (with its course and gait options), a line per landing, feet and
+    noise; the legend gives each line's ``max_height_at_90_m``, a dashed line marks 90 %.
+    """
     from matplotlib.figure import Figure  # no pyplot: no global backend to switch
 
     terrains = list(dict.fromkeys(_label(e) for e in entries)) or ["(no episodes)"]
@@ -169,9 +219,19 @@ def _plot(entries: Sequence[Mapping[str, Any]], path: Path) -> Path:
                 lines.setdefault((_landing_label(e), e["feet"], e["noise"]), []).append(e)
         heights = sorted({100 * e["height_m"] for group in lines.values() for e in group})
         gap = min((b - a for a, b in itertools.pairwise(heights)), default=1.0)
+        best = {_line_key(lad): lad["max_height_at_90_m"] for lad in ladders}
         for i, ((landing, feet, noise), points) in enumerate(lines.items()):
             points = sorted(points, key=lambda e: e["height_m"])
             dodge = 0.04 * gap * (i - 0.5 * (len(lines) - 1))  # keep equal bars apart
+            label = f"{landing} / {feet} / noise {noise:g}"
+            key = (terrain, landing, feet, noise)
+            if len(points) > 1 and key in best:
+                height = best[key]
+                label += (
+                    " (below 90 % throughout)"
+                    if height is None
+                    else f" (max height at 90 %: {_cm(height)} cm)"
+                )
             x = [100 * e["height_m"] + dodge for e in points]
             y = [e["success_rate"] for e in points]
             yerr = [
@@ -184,8 +244,10 @@ def _plot(entries: Sequence[Mapping[str, Any]], path: Path) -> Path:
                 yerr=yerr,
                 marker="o",
                 capsize=3,
-                label=f"{landing} / {feet} / noise {noise:g}",
+                label=label,
             )
+        if lines:
+            ax.axhline(0.9, color="0.5", linestyle="--", linewidth=0.8)
         ax.set_title(terrain)
         ax.set_xlabel("step height [cm]")
         ax.set_ylabel("success rate (95 % Wilson interval)")
@@ -202,6 +264,7 @@ def write_report(
     summary: Mapping[str, Any],
     entries: Sequence[Mapping[str, Any]],
     pairs: Sequence[Mapping[str, Any]],
+    ladders: Sequence[Mapping[str, Any]] = (),
 ) -> None:
     """Write ``summary.json`` (``summary``), ``summary.md`` and the plot into ``out``.
 
@@ -210,7 +273,9 @@ def write_report(
         summary: The campaign's JSON-ready summary.
         entries: Its per-condition entries (:func:`biped.campaign.summarize`).
         pairs: Its paired comparisons (:func:`biped.campaign.paired_comparisons`).
+        ladders: Its height ladders (:func:`biped.campaign.stats.height_ladders`).
     """
     (out / SUMMARY_JSON).write_text(json.dumps(summary, indent=2) + "\n")
-    (out / SUMMARY_MD).write_text(_markdown_table(entries) + _paired_table(pairs))
-    _plot(entries, out / PLOT_FILE)
+    table = _markdown_table(entries) + _ladder_table(ladders) + _paired_table(pairs)
+    (out / SUMMARY_MD).write_text(table)
+    _plot(entries, out / PLOT_FILE, ladders)

@@ -1,11 +1,15 @@
 """Run a campaign: its missing episodes on dask, then its report.
 
-Every condition of a :class:`~biped.campaign.spec.CampaignSpec` runs for the seeds
-``0 .. episodes-1`` on a dask cluster (a local one started here, or an existing scheduler);
-each finished episode is appended at once to ``results.jsonl``, so a crash loses nothing
-that finished and ``resume=True`` runs only the missing episodes. An episode function that
-raises is a runner error, counted in ``failed_to_run`` and not written, so a resume retries
-it; a worker that dies has its episodes rerun elsewhere by dask.
+Every condition of a :class:`~biped.campaign.spec.CampaignSpec` runs for its seeds
+(``0 .. episodes-1`` by default) on a dask cluster (a local one started here, or an existing
+scheduler); each finished episode is appended at once to ``results.jsonl``, so a crash loses nothing
+that finished and ``resume=True`` runs only the missing episodes. The tasks go seed by
+seed (every condition of a seed before the next seed), so a campaign stopped early has
+about as many seeds of each condition. An episode function that raises is a runner error,
+counted in ``failed_to_run`` and not written, so a resume retries it; a worker that dies
+has its episodes rerun elsewhere by dask. Each episode runs in a child process of its
+worker with a wall-clock limit (:mod:`biped.campaign.sandbox`); one past it is killed and
+written as a failed row, cause ``timeout``.
 """
 
 from __future__ import annotations
@@ -26,11 +30,18 @@ from biped.campaign.cluster import (
     default_workers,
     run_coroutine,
 )
-from biped.campaign.episode import EpisodeFn, run_episode, run_one
+from biped.campaign.episode import (
+    EpisodeFn,
+    check_episode_timeout,
+    default_episode_timeout,
+    run_episode,
+    run_one,
+)
 from biped.campaign.grid import Condition
+from biped.campaign.ranges import format_seeds
 from biped.campaign.report import PLOT_FILE, SUMMARY_JSON, SUMMARY_MD, write_report
 from biped.campaign.spec import CampaignSpec
-from biped.campaign.stats import paired_comparisons, summarize
+from biped.campaign.stats import height_ladders, paired_comparisons, summarize
 from biped.campaign.store import RESULTS_FILE, ResultsFileError, ResultsWriter
 from pcfs.clitools import json_ready
 from pcfs.errors import InvalidParameterError
@@ -113,6 +124,7 @@ def run_campaign(
     workers: int | None = None,
     scheduler: str | None = None,
     progress: Callable[[CampaignProgress], None] | None = None,
+    episode_timeout: float | None = None,
 ) -> dict[str, object]:
     """Run the campaign's missing episodes on dask; write results, summary and plot.
 
@@ -128,6 +140,11 @@ def run_campaign(
             available, at most one per episode). Not with ``scheduler``.
         scheduler: Address of an existing dask scheduler (``tcp://host:8786``).
         progress: Called with a :class:`CampaignProgress` after each finished episode.
+        episode_timeout: Wall-clock limit of each episode [s], > 0; None: each one's
+            :func:`~biped.campaign.episode.default_episode_timeout` (20 times its simulated
+            time, at least 60 s). Each episode runs in a child process of its worker
+            (:mod:`biped.campaign.sandbox`); one past its limit is killed and written as a
+            failed row, outcome and cause ``timeout``.
 
     Returns:
         The summary (also written to ``summary.json``): ``episodes_total`` (rows in the
@@ -135,11 +152,15 @@ def run_campaign(
         (runner errors: the episode function raised or its worker kept dying; not
         written, so a resume retries them), ``errors`` (the first few), the paths
         ``results``, ``summary_json``, ``summary_md``, ``plot``, ``executor``,
-        ``campaign_wall_time_s``, ``conditions`` (see :func:`summarize`) and ``paired``
-        (see :func:`paired_comparisons`).
+        ``episode_timeout_s`` (None: the default rule), ``campaign_wall_time_s``,
+        ``seeds`` (the spec's, as ``--seeds`` takes them: ``0-19``), ``conditions`` (see
+        :func:`summarize`), ``ladders`` (success against height per condition family,
+        with ``max_height_at_90_m``: see :func:`height_ladders`) and ``paired`` (see
+        :func:`paired_comparisons`).
 
     Raises:
-        InvalidParameterError: ``workers < 1``, or both ``workers`` and ``scheduler``.
+        InvalidParameterError: ``workers < 1``, both ``workers`` and ``scheduler``, or
+            ``episode_timeout`` not a number > 0.
         ResultsFileError: The results file exists and is not empty but ``resume`` is
             False, it holds episodes of another ``duration`` or a line that is not a
             row, or another campaign is writing it.
@@ -149,6 +170,8 @@ def run_campaign(
         raise InvalidParameterError("workers", workers, "left out when a scheduler is given")
     if workers is not None:
         check_workers(workers)
+    if episode_timeout is not None:
+        episode_timeout = check_episode_timeout(episode_timeout)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     results = out / RESULTS_FILE
@@ -173,8 +196,16 @@ def run_campaign(
             import cloudpickle
 
             n_workers = default_workers() if workers is None and scheduler is None else workers
+            limits = {
+                c.key(): (
+                    default_episode_timeout(c, spec.duration)
+                    if episode_timeout is None
+                    else episode_timeout
+                )
+                for c, _ in missing
+            }
             run = _run_missing(
-                cloudpickle.dumps(episode_fn), spec, missing, writer, tally, progress
+                cloudpickle.dumps(episode_fn), spec, missing, limits, writer, tally, progress
             )
             run_coroutine(_on_client(n_workers, scheduler, len(missing), run))
         rows = list(writer.rows)
@@ -193,14 +224,17 @@ def run_campaign(
         "failed_to_run": tally.failed,
         "errors": tally.errors,
         "episodes_per_condition": spec.episodes,
+        "seeds": format_seeds(spec.seed_values()),
         "duration_s": spec.duration,
+        "episode_timeout_s": episode_timeout,
         "executor": tally.executor,
         "campaign_wall_time_s": time.perf_counter() - started,
         "conditions": entries,
+        "ladders": height_ladders(entries),
         "paired": pairs,
     }
     summary = json_ready(summary)  # type: ignore[assignment]
-    write_report(out, summary, entries, pairs)
+    write_report(out, summary, entries, pairs, summary["ladders"])
     return summary
 
 
@@ -223,6 +257,7 @@ def _run_missing(
     fn_blob: bytes,
     spec: CampaignSpec,
     missing: list[tuple[Condition, int]],
+    limits: dict[str, float],
     writer: ResultsWriter,
     tally: _Tally,
     progress: Callable[[CampaignProgress], None] | None,
@@ -231,7 +266,7 @@ def _run_missing(
 
     async def run(client: Any, executor: str) -> None:
         tally.executor = executor
-        tasks = [(fn_blob, c, s, spec.duration) for c, s in missing]
+        tasks = [(fn_blob, c, s, spec.duration, limits[c.key()]) for c, s in missing]
         async for index, row, error in completed(client, run_one, tasks):
             condition, seed = missing[index]
             text = None

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import numbers
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
@@ -40,17 +41,33 @@ def _check_levels(name: str, values: Sequence[float]) -> tuple[float, ...]:
     return tuple(out)
 
 
+def _check_seeds(values: Sequence[int]) -> tuple[int, ...]:
+    values = tuple(values)
+    if not values:
+        raise InvalidParameterError("seeds", values, "at least one seed")
+    for value in values:
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 0:
+            raise InvalidParameterError("seeds", value, "an integer >= 0")
+    seen: set[int] = set()
+    for value in values:
+        if value in seen:
+            raise InvalidParameterError("seeds", value, "given once (distinct seeds)")
+        seen.add(value)
+    return tuple(int(v) for v in values)
+
+
 @dataclass(frozen=True)
 class CampaignSpec:
     """What a campaign runs: the grid of conditions and the seeds of each.
 
     Raises:
         InvalidParameterError: On an unknown name, a negative or non-finite level, a
-            repeated value, ``episodes < 1`` or ``duration <= 0``; the message names it.
+            repeated value, ``episodes < 1``, a negative or repeated seed, no seeds, or
+            ``duration <= 0``; the message names it.
     """
 
     heights: tuple[float, ...]  # step heights [m]
-    episodes: int = 20  # seeds 0 .. episodes-1 per condition
+    episodes: int = 20  # seeds 0 .. episodes-1 per condition (with seeds: their count)
     terrains: tuple[str, ...] = ("random-steps",)
     landings: tuple[str, ...] = ("pi",)
     feet: tuple[str, ...] = ("pcfs",)
@@ -74,11 +91,18 @@ class CampaignSpec:
     contact_force: float | None = None
     # GaitParams.single_support_duration of every walk, off's too [s]; None: its default
     single_support: float | None = None
+    # The seeds of each condition, in order (integers >= 0, distinct); None: 0 ..
+    # episodes-1. Given, they set episodes to their count.
+    seeds: tuple[int, ...] | None = None
+    # Where the terrain (a combination's first part) starts, a grid axis [m]; None: the
+    # default (biped.terrain.DEFAULT_DISTANCE), which the conditions' keys leave out
+    distances: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
         from biped.terrain import (
             DEFAULT_RUNS,
             MAX_HEIGHT,
+            check_distance,
             check_gap,
             check_run,
             check_stairs_count,
@@ -102,6 +126,12 @@ class CampaignSpec:
 
             observers = _check_names("CoM observer", self.com_observers, COM_OBSERVERS)
             set_(self, "com_observers", observers)
+        if self.distances is not None:
+            distances = _check_levels("terrain distance [m]", self.distances)
+            set_(self, "distances", tuple(check_distance(d) for d in distances))
+        if self.seeds is not None:
+            set_(self, "seeds", _check_seeds(self.seeds))
+            set_(self, "episodes", len(self.seeds))
         if isinstance(self.episodes, bool) or not isinstance(self.episodes, int):
             raise InvalidParameterError("episodes", self.episodes, "an integer >= 1")
         if self.episodes < 1:
@@ -176,7 +206,9 @@ class CampaignSpec:
             set_(self, "single_support", duration)
 
     def conditions(self) -> list[Condition]:
-        """The grid, terrain outermost and the CoM observer innermost.
+        """The grid: terrain, height, distance, landing, feet, noise, CoM observer.
+
+        The terrain outermost, the CoM observer innermost.
 
         ``run`` goes to the terrains that have one (:data:`biped.terrain.DEFAULT_RUNS`),
         ``count`` to the stairs, ``gap`` to the combinations, ``stance_reference`` and
@@ -189,28 +221,43 @@ class CampaignSpec:
         from biped.model import default_com_observer
         from biped.terrain import DEFAULT_RUNS, terrain_parts
 
-        grid = itertools.product(self.terrains, self.heights, self.landings, self.feet, self.noises)
+        distances = (None,) if self.distances is None else self.distances
+        grid = itertools.product(
+            self.terrains, self.heights, distances, self.landings, self.feet, self.noises
+        )
         return [
             Condition(
-                *cell,
-                run=self.run if set(terrain_parts(cell[0])) & set(DEFAULT_RUNS) else None,
-                count=self.count if "stairs" in terrain_parts(cell[0]) else None,
+                terrain,
+                height,
+                landing,
+                feet,
+                noise,
+                run=self.run if set(terrain_parts(terrain)) & set(DEFAULT_RUNS) else None,
+                count=self.count if "stairs" in terrain_parts(terrain) else None,
                 com_observer=observer,
-                gap=self.gap if len(terrain_parts(cell[0])) > 1 else None,
-                stance_reference=self.stance_reference if cell[2] != "off" else False,
-                touchdown_rate=self.touchdown_rate if cell[2] != "off" else None,
+                gap=self.gap if len(terrain_parts(terrain)) > 1 else None,
+                stance_reference=self.stance_reference if landing != "off" else False,
+                touchdown_rate=self.touchdown_rate if landing != "off" else None,
                 foot_rise_ratio=self.foot_rise_ratio,
-                contact_force=self.contact_force if cell[2] != "off" else None,
+                contact_force=self.contact_force if landing != "off" else None,
                 single_support=self.single_support,
+                distance=distance,
             )
-            for cell in grid
+            for terrain, height, distance, landing, feet, noise in grid
             for observer in (
-                (default_com_observer(cell[3]),)
-                if self.com_observers is None
-                else self.com_observers
+                (default_com_observer(feet),) if self.com_observers is None else self.com_observers
             )
         ]
 
     def tasks(self) -> list[tuple[Condition, int]]:
-        """Every (condition, seed) of the campaign."""
-        return [(c, seed) for c in self.conditions() for seed in range(self.episodes)]
+        """Every (condition, seed) of the campaign, seed outermost.
+
+        Seed by seed, every condition: a campaign stopped early (or interrupted) has about
+        as many seeds of each condition, and a resume completes them.
+        """
+        conditions = self.conditions()
+        return [(c, seed) for seed in self.seed_values() for c in conditions]
+
+    def seed_values(self) -> tuple[int, ...]:
+        """The seeds of each condition: ``seeds``, or ``0 .. episodes-1``."""
+        return self.seeds if self.seeds is not None else tuple(range(self.episodes))

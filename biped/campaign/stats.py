@@ -17,10 +17,30 @@ from typing import Any
 from biped.campaign.grid import COURSE_FIELDS, Condition, sort_key
 from pcfs.errors import InvalidParameterError, check_finite
 
-__all__ = ["Z95", "mcnemar_exact_p", "paired_comparisons", "summarize", "wilson_interval"]
+__all__ = [
+    "LADDER_THRESHOLD",
+    "Z95",
+    "height_ladders",
+    "mcnemar_exact_p",
+    "paired_comparisons",
+    "summarize",
+    "wilson_interval",
+]
 
 #: z of a two-sided 95 % normal interval [-].
 Z95 = 1.959964
+#: The success rate a height ladder's ``max_height_at_90_m`` asks for [-].
+LADDER_THRESHOLD = 0.9
+#: The fields of a summary entry that are not a condition family's: its height and figures.
+_NOT_FAMILY_FIELDS = frozenset(
+    {"height_m", "episodes", "successes", "success_rate", "ci95_low", "ci95_high"}
+    | {"median_peak_impact_N", "failure_causes"}
+)
+#: The summary fields of a ladder's heights.
+_LADDER_POINT_FIELDS = (
+    *("height_m", "episodes", "successes", "success_rate", "ci95_low", "ci95_high"),
+    "median_peak_impact_N",
+)
 
 
 def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
@@ -214,3 +234,58 @@ def _differs(a: Mapping[str, Any], b: Mapping[str, Any]) -> dict[str, list]:
         for name in a
         if a[name] != b[name] and not (one_off and name in _LANDING_OPTION_FIELDS)
     }
+
+
+def height_ladders(
+    entries: Iterable[Mapping[str, Any]], threshold: float = LADDER_THRESHOLD
+) -> list[dict[str, object]]:
+    """Per condition family, success against step height and the largest height it handles.
+
+    A family is the conditions equal in every field but ``height_m`` (terrain and its
+    course options, landing, feet, noise, CoM observer, gait). Of its heights with
+    episodes, ``max_height_at_90_m`` is the largest whose success rate (the point
+    estimate, successes / episodes) is at least ``threshold``, whatever the heights below
+    it did; ``first_height_below_90_m``, the smallest whose rate is below it, says whether
+    a lower height failed (None: none did). Either is None where no height qualifies.
+
+    Args:
+        entries: Summary entries (:func:`summarize`'s), in order: the families are listed
+            in the order of their first entry.
+        threshold: The success rate asked for, in (0, 1] [-].
+
+    Returns:
+        One entry per family: its fields (the condition fields but ``height_m``),
+        ``threshold``, ``max_height_at_90_m``, ``first_height_below_90_m`` and ``heights``
+        (ascending: ``height_m``, ``episodes``, ``successes``, ``success_rate``,
+        ``ci95_low``, ``ci95_high`` (Wilson 95 %), ``median_peak_impact_N``).
+
+    Raises:
+        InvalidParameterError: ``threshold`` outside (0, 1].
+    """
+    threshold = check_finite("threshold", threshold)
+    if not 0.0 < threshold <= 1.0:
+        raise InvalidParameterError("threshold", threshold, "in (0, 1]")
+    families: dict[tuple, dict[str, Any]] = {}
+    points: dict[tuple, list[dict[str, Any]]] = {}
+    for entry in entries:
+        if not entry.get("episodes"):
+            continue
+        family = {k: v for k, v in entry.items() if k not in _NOT_FAMILY_FIELDS}
+        key = tuple(sorted((k, repr(v)) for k, v in family.items()))
+        families.setdefault(key, family)
+        points.setdefault(key, []).append({name: entry[name] for name in _LADDER_POINT_FIELDS})
+    ladders = []
+    for key, family in families.items():
+        heights = sorted(points[key], key=lambda p: p["height_m"])
+        passed = [p["height_m"] for p in heights if p["success_rate"] >= threshold]
+        failed = [p["height_m"] for p in heights if p["success_rate"] < threshold]
+        ladders.append(
+            {
+                **family,
+                "threshold": threshold,
+                "max_height_at_90_m": max(passed) if passed else None,
+                "first_height_below_90_m": min(failed) if failed else None,
+                "heights": heights,
+            }
+        )
+    return ladders
