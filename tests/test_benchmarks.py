@@ -383,3 +383,24 @@ def test_benchmark_counts_exit_with_code_2(benchmarks_on_path, capsys):
         check_counts(parser, argparse.Namespace(episodes=0, workers=2), "episodes", "workers")
     assert exit_info.value.code == 2
     assert "--episodes must be >= 1, got 0" in capsys.readouterr().err
+
+
+def test_record_walks_compares_every_figure_but_the_wall_clock(benchmarks_on_path):
+    """benchmarks/record_walks.py: wall-clock keys are left out at any depth, the rest kept
+    exactly (a last-bit difference in a figure counts)."""
+    import record_walks
+
+    row = {
+        "peak_impact_N": 270.78586125166703,
+        "wall_time_s": 4.36,
+        "rtf": 3.06,
+        "versions": {"mujoco": "4.1.0"},
+        "metrics": {"distance_m": 2.175, "wall_clock_s": 1.0},
+    }
+    assert record_walks._figures(row) == {
+        "peak_impact_N": 270.78586125166703,
+        "metrics": {"distance_m": 2.175},
+    }
+    nudged = dict(row, peak_impact_N=np.nextafter(270.78586125166703, 1e9))
+    assert record_walks._figures(nudged) != record_walks._figures(row)
+    assert set(record_walks.EPISODES) >= {"step_up", "step_down", "flat", "stand_push"}
