@@ -16,16 +16,8 @@ from biped.campaign import (
     RESULTS_FILE,
     add_stress_parser,
     load_results,
-    local_cluster,
     main_for_tests,
 )
-
-
-@pytest.fixture(scope="module")
-def scheduler():
-    """A local cluster of 2 worker processes, one thread each, for the whole module."""
-    with local_cluster(2) as cluster:
-        yield cluster.scheduler_address
 
 
 def test_cli_run_reaches_the_conditions_and_the_table(tmp_path, capsys):

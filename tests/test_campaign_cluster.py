@@ -5,15 +5,8 @@ from __future__ import annotations
 import pytest
 from campaign_doubles import fails_on_two, fake_episode, slower_first
 
-from biped.campaign import CampaignSpec, local_cluster, run_campaign, run_tasks
+from biped.campaign import CampaignSpec, run_campaign, run_tasks
 from pcfs.errors import InvalidParameterError
-
-
-@pytest.fixture(scope="module")
-def scheduler():
-    """A local cluster of 2 worker processes, one thread each, for the whole module."""
-    with local_cluster(2) as cluster:
-        yield cluster.scheduler_address
 
 
 def test_run_tasks_returns_results_in_task_order(capsys):

@@ -17,17 +17,9 @@ from biped.campaign import (
     CampaignSpec,
     Condition,
     classify,
-    local_cluster,
     run_campaign,
 )
 from walking import WALKING_OBSERVER_GAINS
-
-
-@pytest.fixture(scope="module")
-def scheduler():
-    """A local cluster of 2 worker processes, one thread each, for the whole module."""
-    with local_cluster(2) as cluster:
-        yield cluster.scheduler_address
 
 
 def test_run_episode_passes_the_run_on(monkeypatch):

@@ -22,18 +22,10 @@ from campaign_doubles import (
 from biped.campaign import (
     RESULTS_FILE,
     CampaignSpec,
-    local_cluster,
     run_campaign,
 )
 from biped.errors import BipedError
 from pcfs.errors import InvalidParameterError
-
-
-@pytest.fixture(scope="module")
-def scheduler():
-    """A local cluster of 2 worker processes, one thread each, for the whole module."""
-    with local_cluster(2) as cluster:
-        yield cluster.scheduler_address
 
 
 def test_campaign_rows_summary_and_determinism(tmp_path, scheduler):
